@@ -1,0 +1,102 @@
+"""Vehicle parameters as frozen dataclasses (SI units throughout).
+
+Physics code reads these; it never sees pydantic. `mltp.config.build` turns a validated car YAML
+into a `CarParams`. Parameters that sweeps vary (brake balance, aero balance, downforce
+coefficient, mass) are listed in `SETUP_PARAMETERS` and enter the NLP as parameters `p`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+
+@dataclass(frozen=True)
+class MagicFormula:
+    """Coefficients of the Magic Formula (Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sec. 4.3.2).
+
+    Only the subset used by `mltp.vehicle.tyre` is carried: pure longitudinal and lateral slip with
+    load sensitivity and camber, and the cosine weighting functions for combined slip
+    (Pacejka eqs. 4.E50-4.E57). Scaling factors lambda are all 1 and are omitted.
+    """
+
+    Fz0: float  # nominal load [N]
+    # longitudinal, pure slip
+    pCx1: float
+    pDx1: float
+    pDx2: float
+    pDx3: float  # camber influence on mu_x [1/rad^2]
+    pEx1: float
+    pKx1: float
+    pKx3: float
+    # lateral, pure slip
+    pCy1: float
+    pDy1: float
+    pDy2: float
+    pDy3: float  # camber influence on mu_y [1/rad^2]
+    pEy1: float
+    pKy1: float
+    pKy2: float
+    pVy3: float  # camber thrust (vertical shift) [1/rad]
+    # combined slip
+    rBx1: float
+    rBx2: float
+    rCx1: float
+    rBy1: float
+    rBy2: float
+    rCy1: float
+
+
+@dataclass(frozen=True)
+class CarParams:
+    """Everything the double-track model needs. Lengths [m], masses [kg], angles [rad]."""
+
+    name: str
+    mass: float  # total, driver included [kg]
+    inertia_xx: float  # chassis principal inertias about the CoM [kg m^2]
+    inertia_yy: float
+    inertia_zz: float
+    cog_height: float  # CoM height above the ground [m]
+    wheelbase: float  # l = a + b [m]
+    a: float  # CoM to front axle [m]
+    track_front: float  # t_f [m]
+    track_rear: float  # t_r [m]
+    roll_stiffness_front: float  # front share of the total roll stiffness [-]
+    half_width: float  # half the car's overall width, the margin to the track edge [m]
+    wheel_radius: float  # loaded rolling radius R [m]
+    wheel_inertia: float  # spin inertia of one wheel about its axle [kg m^2]
+    wheel_mass: float  # rim + tyre [kg]
+    steering_ratio: float  # steering-wheel angle / front-wheel angle [-]
+    max_steer: float  # steering-wheel angle limit [rad]
+    camber_front: float  # static camber (negative leans the top inwards) [rad]
+    camber_rear: float
+    rho_air: float  # [kg/m^3]
+    frontal_area: float  # [m^2]
+    cd: float  # drag coefficient [-]
+    cl: float  # downforce coefficient (positive pushes the car down) [-]
+    aero_balance: float  # k_a: front share of the downforce [-]
+    brake_balance: float  # k_b: front share of the brake torque [-]
+    max_brake_torque: float  # total brake torque at the wheels [N m]
+    max_drive_torque: float  # total drive torque at the rear wheels [N m]
+    max_power: float  # [W]
+    tyre: MagicFormula
+
+    @property
+    def b(self) -> float:
+        """CoM to rear axle [m]."""
+        return self.wheelbase - self.a
+
+
+# Setup values that can enter the NLP as parameters p (dotted car-YAML path -> CarParams field).
+SETUP_PARAMETERS: dict[str, str] = {
+    "car.brakes.balance": "brake_balance",
+    "car.aero.balance": "aero_balance",
+    "car.aero.cl": "cl",
+    "car.aero.cd": "cd",
+    "car.chassis.mass_kg": "mass",
+    "car.powertrain.max_power_W": "max_power",
+}
+
+PARAMETER_FIELDS: tuple[str, ...] = tuple(dict.fromkeys(SETUP_PARAMETERS.values()))
+
+
+def car_field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(CarParams))
