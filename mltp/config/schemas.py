@@ -1,0 +1,303 @@
+"""Pydantic schemas of the three YAML files: car, track and run config.
+
+The schemas mirror the files key for key (units in the key names: `_m`, `_deg`, `_kgm2`, ...)
+and check physical ranges; `mltp.config.build` turns validated files into the physics objects
+(`CarParams`, `RunSettings`, `Ribbon`), converting degrees to radians on the way. Every model
+forbids unknown keys, rejects NaN and infinity, and is strict about types (no "1.0" strings for
+numbers, no 2.5 for an integer, no "yes" for a boolean beyond what YAML itself parses).
+"""
+from __future__ import annotations
+
+import math
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
+
+from mltp.vehicle.params import SETUP_PARAMETERS
+
+
+class _Schema(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, frozen=True)
+
+
+def _f(description: str, **constraints: Any) -> Any:
+    return Field(description=description, **constraints)
+
+
+# ----------------------------------------------------------------------------------------- car
+
+
+class Inertia(_Schema):
+    xx: float = _f("roll inertia of the car about its CoM [kg m^2]", gt=0)
+    yy: float = _f("pitch inertia of the car about its CoM [kg m^2]", gt=0)
+    zz: float = _f("yaw inertia of the car about its CoM [kg m^2]", gt=0)
+
+
+class Chassis(_Schema):
+    mass_kg: float = _f("total mass, driver included [kg]", gt=0)
+    inertia_kgm2: Inertia = _f("principal inertias of the whole car about its CoM [kg m^2]")
+    cog_height_m: float = _f("height of the CoM above the ground [m]", gt=0)
+    wheelbase_m: float = _f("distance between the front and rear axles [m]", gt=0)
+    cog_to_front_axle_m: float = _f(
+        "horizontal distance from the CoM to the front axle, less than the wheelbase [m]", gt=0
+    )
+    track_front_m: float = _f("front track width, between the tyre contact centres [m]", gt=0)
+    track_rear_m: float = _f("rear track width, between the tyre contact centres [m]", gt=0)
+    roll_stiffness_front_share: float = _f(
+        "front share of the total roll stiffness [-]", ge=0, le=1
+    )
+    half_width_m: float = _f(
+        "half the car's overall width: the margin kept to the track edges [m]", gt=0
+    )
+
+    @field_validator("cog_to_front_axle_m")
+    @classmethod
+    def _within_wheelbase(cls, value: float, info: ValidationInfo) -> float:
+        wheelbase = info.data.get("wheelbase_m")
+        if wheelbase is not None and value >= wheelbase:
+            raise ValueError(f"a distance < wheelbase_m = {wheelbase:g} (the CoM lies between the axles)")
+        return value
+
+
+class Wheels(_Schema):
+    radius_m: float = _f("loaded rolling radius of the tyres [m]", gt=0)
+    spin_inertia_kgm2: float = _f("spin inertia of one wheel about its axle [kg m^2]", gt=0)
+    mass_kg: float = _f("mass of one wheel, rim + tyre [kg]", gt=0)
+    camber_front_deg: float = _f(
+        "static camber of the front wheels, negative leans the top inwards [deg]", ge=-10, le=10
+    )
+    camber_rear_deg: float = _f(
+        "static camber of the rear wheels, negative leans the top inwards [deg]", ge=-10, le=10
+    )
+
+
+class Steering(_Schema):
+    ratio: float = _f("steering-wheel angle / front-wheel angle [-]", gt=0)
+    max_steering_wheel_deg: float = _f("steering-wheel angle limit, either way [deg]", gt=0, le=720)
+
+
+class Aero(_Schema):
+    air_density_kgm3: float = _f("air density [kg/m^3]", gt=0)
+    frontal_area_m2: float = _f("reference (frontal) area of the aero coefficients [m^2]", gt=0)
+    cd: float = _f("drag coefficient [-]", ge=0)
+    cl: float = _f("downforce coefficient, positive pushes the car down [-]")
+    balance: float = _f("front share of the downforce [-]", ge=0, le=1)
+
+
+class Brakes(_Schema):
+    balance: float = _f("front share of the brake torque [-]", ge=0, le=1)
+    max_torque_Nm: float = _f("total brake torque at the wheels [N m]", gt=0)
+
+
+class Powertrain(_Schema):
+    max_power_W: float = _f("power limit at the wheels [W]", gt=0)
+    max_torque_Nm: float = _f("total drive torque limit at the driven wheels [N m]", gt=0)
+    drive: Literal["rear_open_differential"] = _f(
+        "driveline layout: rear_open_differential (rear-wheel drive, equal torque left and right)"
+    )
+
+
+class TyreLongitudinal(_Schema):
+    pCx1: float = _f("shape factor C_x [-]", gt=0)
+    pDx1: float = _f("peak longitudinal friction mu_x at the nominal load [-]", gt=0)
+    pDx2: float = _f("variation of mu_x with load (per unit of dfz) [-]")
+    pDx3: float = _f("variation of mu_x with camber squared [1/rad^2]")
+    pEx1: float = _f("curvature factor E_x at the nominal load, at most 1 [-]", le=1)
+    pKx1: float = _f("longitudinal slip stiffness K_x / F_z at the nominal load [-]", gt=0)
+    pKx3: float = _f("exponential variation of K_x with load [-]")
+
+
+class TyreLateral(_Schema):
+    pCy1: float = _f("shape factor C_y [-]", gt=0)
+    pDy1: float = _f("peak lateral friction mu_y at the nominal load [-]", gt=0)
+    pDy2: float = _f("variation of mu_y with load (per unit of dfz) [-]")
+    pDy3: float = _f("variation of mu_y with camber squared [1/rad^2]")
+    pEy1: float = _f("curvature factor E_y at the nominal load, at most 1 [-]", le=1)
+    pKy1: float = _f("maximum cornering stiffness K_y / F_z0 [1/rad]")
+    pKy2: float = _f("load at which K_y peaks, as a multiple of F_z0 [-]", gt=0)
+    pVy3: float = _f("camber thrust: vertical shift of F_y / F_z per radian of camber [1/rad]")
+
+
+class TyreCombined(_Schema):
+    rBx1: float = _f("slope factor of the combined-slip weighting G_x(alpha) [-]")
+    rBx2: float = _f("variation of that slope with kappa [-]")
+    rCx1: float = _f("shape factor of G_x [-]", gt=0)
+    rBy1: float = _f("slope factor of the combined-slip weighting G_y(kappa) [-]")
+    rBy2: float = _f("variation of that slope with alpha [-]")
+    rCy1: float = _f("shape factor of G_y [-]", gt=0)
+
+
+class Tyre(_Schema):
+    Fz0_N: float = _f("nominal vertical load of the Magic Formula coefficients [N]", gt=0)
+    longitudinal: TyreLongitudinal = _f("pure longitudinal slip coefficients (Pacejka 4.E9-4.E18)")
+    lateral: TyreLateral = _f("pure lateral slip coefficients (Pacejka 4.E19-4.E30)")
+    combined: TyreCombined = _f("combined slip weighting coefficients (Pacejka 4.E50-4.E57)")
+
+
+class CarFile(_Schema):
+    """A car YAML file (e.g. `cars/fsae.yaml`)."""
+
+    name: str = _f("name of the car, free text", min_length=1)
+    chassis: Chassis = _f("mass, inertia and geometry of the whole car")
+    wheels: Wheels = _f("wheels and tyres as rigid bodies")
+    steering: Steering = _f("steering system")
+    aero: Aero = _f("aerodynamic coefficients")
+    brakes: Brakes = _f("brake system")
+    powertrain: Powertrain = _f("drive limits")
+    tyre: Tyre = _f("Magic Formula tyre model, the same on all four corners")
+
+
+# --------------------------------------------------------------------------------------- track
+
+
+class Smoothing(_Schema):
+    spacing_m: float = _f("knot spacing of the fitted centre-line splines [m]", default=2.0, gt=0)
+    strength: float = _f(
+        "smoothing strength: the fit's smoothing length (cut-off wavelength / 2 pi) is strength * spacing_m [-]",
+        default=1.0,
+        gt=0,
+    )
+
+
+_Samples = Annotated[list[float], Field(min_length=4)]
+_PositiveSamples = Annotated[list[Annotated[float, Field(gt=0)]], Field(min_length=4)]
+_BankSamples = Annotated[list[Annotated[float, Field(gt=-math.pi / 2, lt=math.pi / 2)]], Field(min_length=4)]
+
+
+class Centerline(_Schema):
+    x_m: _Samples = _f("x of the centre-line samples in the ground frame {G} [m]")
+    y_m: _Samples = _f("y of the centre-line samples in {G} [m]")
+    z_m: _Samples | None = _f("height of the centre-line samples; null = flat (0) [m]", default=None)
+    bank_rad: _BankSamples | None = _f(
+        "banking angle, positive raises the left edge; null = no banking [rad]", default=None
+    )
+    width_left_m: _PositiveSamples = _f("distance from the centre line to the left edge [m]")
+    width_right_m: _PositiveSamples = _f("distance from the centre line to the right edge [m]")
+
+    @field_validator("y_m", "z_m", "bank_rad", "width_left_m", "width_right_m")
+    @classmethod
+    def _same_length_as_x(cls, value: list[float] | None, info: ValidationInfo) -> list[float] | None:
+        x = info.data.get("x_m")
+        if value is not None and x is not None and len(value) != len(x):
+            raise ValueError(f"a list of {len(x)} values, as many as x_m (got {len(value)})")
+        return value
+
+
+class TrackFile(_Schema):
+    """A track YAML file (e.g. `tracks/hillclimb.yaml`)."""
+
+    name: str = _f("name of the track, free text", min_length=1)
+    closed: bool = _f("true for a closed lap (periodic), false for an open sector")
+    description: str = _f("free text: origin of the data, licence, notes", default="")
+    smoothing: Smoothing = _f("resampling and smoothing of the centre line", default_factory=Smoothing)
+    centerline: Centerline = _f("samples of the centre line, banking and widths, in driving order")
+
+
+# ----------------------------------------------------------------------------------------- run
+
+
+class Mesh(_Schema):
+    nodes: int | None = _f(
+        "number of mesh intervals N (nodes 0..N); exclusive with spacing_m; 200 when both are null",
+        default=None,
+        ge=2,
+    )
+    spacing_m: float | None = _f(
+        "mean node spacing along the track, instead of nodes [m]", default=None, gt=0
+    )
+    placement: Literal["uniform", "curvature"] = _f(
+        "node placement: uniform in arc length, or denser where |curvature| is high", default="uniform"
+    )
+    curvature_weight: float = _f(
+        "with placement curvature: 0 = uniform, larger packs more nodes into corners [-]",
+        default=0.5,
+        ge=0,
+    )
+    degree: int = _f("degree d of the collocation polynomials [-]", default=3, ge=1, le=9)
+    scheme: Literal["radau", "legendre"] = _f(
+        "collocation points: radau (L-stable, for the stiff multibody model) or legendre",
+        default="radau",
+    )
+    road: Literal["interval_frame", "interpolated"] = _f(
+        "road plane at collocation points: interval_frame (the paper) or interpolated across the interval",
+        default="interpolated",
+    )
+
+    @field_validator("spacing_m")
+    @classmethod
+    def _exclusive_with_nodes(cls, value: float | None, info: ValidationInfo) -> float | None:
+        if value is not None and info.data.get("nodes") is not None:
+            raise ValueError("null when mesh.nodes is set: give exactly one of nodes and spacing_m")
+        return value
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_nodes(cls, data: Any) -> Any:
+        if isinstance(data, dict) and data.get("nodes") is None and data.get("spacing_m") is None:
+            return {**data, "nodes": 200}
+        return data
+
+
+class Start(_Schema):
+    speed_mps: float = _f("forward speed at node 0 of an open sector [m/s]", default=15.0, gt=0)
+    n_m: float | None = _f(
+        "lateral offset of the CoM at node 0 of an open sector, + left; null = free [m]", default=None
+    )
+
+
+class Objective(_Schema):
+    steer_rate_weight: float = _f(
+        "weight of the penalty on steering changes between intervals [s]", default=1e-3, ge=0
+    )
+    torque_rate_weight: float = _f(
+        "weight of the penalty on torque changes between intervals [s]", default=1e-3, ge=0
+    )
+
+
+class Solver(_Schema):
+    linear_solver: Literal["mumps", "spral"] = _f("IPOPT's linear solver", default="mumps")
+    max_iter: int = _f("IPOPT iteration limit [-]", default=3000, ge=1)
+    tol: float = _f("IPOPT convergence tolerance [-]", default=1e-6, gt=0)
+    acceptable_tol: float = _f("IPOPT acceptable tolerance [-]", default=1e-4, gt=0)
+    max_wall_time_s: float = _f("wall-time limit of one solve [s]", default=3600.0, gt=0)
+    continuation: bool = _f(
+        "solve a coarse mesh first and warm-start the fine one", default=True
+    )
+    ipopt_options: dict[str, Any] = _f(
+        "further IPOPT options, passed as given (name: string, integer, number or boolean)",
+        default_factory=dict,
+    )
+
+    @field_validator("ipopt_options")
+    @classmethod
+    def _scalar_options(cls, value: dict[str, Any]) -> dict[str, Any]:
+        for name, option in value.items():
+            if not isinstance(option, (str, int, float, bool)):
+                raise ValueError(f"option values that are strings or numbers ({name} is not)")
+        return value
+
+
+Sensitivity = Literal[tuple(SETUP_PARAMETERS)]  # type: ignore[valid-type]
+
+
+class RunBody(_Schema):
+    """A run config without its `car:` and `track:` keys (what the solve is asked to do)."""
+
+    model: Literal["dt", "aba"] = _f(
+        "vehicle model: dt (double track) or aba (multibody, warm-started from dt)", default="dt"
+    )
+    mesh: Mesh = _f("track-frame mesh and collocation scheme", default_factory=Mesh)
+    start: Start = _f("initial conditions of an open sector (ignored on closed laps)", default_factory=Start)
+    objective: Objective = _f("penalties added to the lap time", default_factory=Objective)
+    solver: Solver = _f("IPOPT settings", default_factory=Solver)
+    sensitivities: list[Sensitivity] = _f(  # type: ignore[valid-type]
+        "setup parameters whose lap-time sensitivities are reported: " + ", ".join(SETUP_PARAMETERS),
+        default_factory=list,
+    )
+
+
+class RunFile(RunBody):
+    """A run config YAML file (e.g. `configs/demo.yaml`)."""
+
+    car: str | CarFile = _f("path of the car YAML file, relative to this file (or the car inline)")
+    track: str | TrackFile = _f("path of the track YAML file, relative to this file (or the track inline)")

@@ -1,0 +1,100 @@
+"""Exact constraint Jacobian and Hessian of the Lagrangian, assembled block by block.
+
+The NLP is separable: every nonlinear constraint belongs to one interval or one node function of
+the transcription; the other constraints (periodicity) are linear with a constant Jacobian, the lap
+time is linear and the control-rate penalty a constant quadratic Q. Hence
+
+    jac_g = sum_b E_b^T jac_v r_b(v_b) P_b + J_lin,
+    H     = lam_f Q + sum_b P_b^T hess_v(lam_b^T r_b(v_b)) P_b,
+
+with v_b the block's variables (selected by P_b) and E_b its constraint rows. One small SX
+Jacobian / Hessian per block type is generated and mapped over the mesh; a constant 0/1 matrix
+scatters the nonzeros into the global sparse pattern (upper triangle for H). The numbers equal
+casadi's automatic derivatives (tested) but build in a second for the paper-sized problem, because
+no colouring of the whole NLP is needed.
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from mltp.ocp.compiled import compile_function
+from mltp.ocp.transcription import Transcription
+
+
+def _block_derivative(F: ca.Function, n_data: int, kind: str):
+    """SX Function (v, data..., p[, lam]) -> nonzeros of jac_v F or hess_v(lam^T F), with (rows, cols)."""
+    n_var = F.n_in() - n_data - 1
+    syms = [ca.SX.sym(F.name_in(i), F.sparsity_in(i)) for i in range(F.n_in())]
+    v = ca.vertcat(*[ca.vec(s) for s in syms[:n_var]])
+    extra = []
+    if kind == "jac":
+        D = ca.jacobian(F(*syms), v)
+    else:
+        lam = ca.SX.sym("lam", F.size1_out(0))
+        extra = [lam]
+        D = ca.hessian(ca.dot(lam, F(*syms)), v)[0]
+    sp = D.sparsity()
+    rows, cols = sp.get_triplet()
+    nz = ca.sparsity_cast(D, ca.Sparsity.dense(sp.nnz(), 1))
+    fn = ca.Function(f"{kind}_{F.name()}", [v, *syms[n_var:], *extra], [nz])
+    return fn, np.array(rows, dtype=int), np.array(cols, dtype=int)
+
+
+def _gather(w: ca.MX, idx: np.ndarray) -> ca.MX:
+    return ca.reshape(w[idx.ravel(order="F").tolist()], idx.shape[0], idx.shape[1])
+
+
+def _assemble(n_rows: int, n_cols: int, contributions, rows, cols, keep_upper: bool):
+    """Sum contributions (MX nonzero vectors at global (rows, cols)) into one sparse MX matrix."""
+    I, J = np.concatenate(rows), np.concatenate(cols)
+    keep = np.flatnonzero(I <= J) if keep_upper else np.arange(len(I))
+    keys, position = np.unique(J[keep] * n_rows + I[keep], return_inverse=True)
+    scatter = ca.DM(ca.Sparsity.triplet(len(keys), len(I), position.tolist(), keep.tolist()), 1.0)
+    values = ca.mtimes(scatter, ca.vertcat(*contributions))
+    pattern = ca.Sparsity.triplet(n_rows, n_cols, (keys % n_rows).tolist(), (keys // n_rows).tolist())
+    return ca.sparsity_cast(values, pattern)
+
+
+def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: int, compiled: bool):
+    w, p = tr.nlp["x"], tr.nlp["p"]
+    contributions, rows, cols = [], [], []
+    for F, data, vidx, lidx in tr.blocks:
+        fn, r, c = _block_derivative(F, len(data), kind)
+        if compiled:
+            fn = compile_function(fn)
+        n_blocks = vidx.shape[1]
+        args = [_gather(w, vidx), *data, ca.repmat(p, 1, n_blocks)]
+        if kind == "hess":
+            args.append(_gather(lam_g, lidx))
+        mapped = fn.map(n_blocks, "thread", threads) if threads > 1 else fn.map(n_blocks)
+        contributions.append(ca.vec(mapped(*args)))
+        rows.append((lidx if kind == "jac" else vidx)[r, :].ravel(order="F"))
+        cols.append(vidx[c, :].ravel(order="F"))
+    return contributions, rows, cols
+
+
+def constraint_jacobian(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.Function:
+    """The `jac_g` Function for nlpsol: (x, p) -> (g, jac_g_x)."""
+    contributions, rows, cols = _mapped_blocks(tr, "jac", None, threads, compiled)
+    l_rows, l_cols, l_vals = tr.linear_jacobian
+    contributions.append(ca.DM(l_vals))
+    rows.append(l_rows)
+    cols.append(l_cols)
+    J = _assemble(tr.n_constraints, tr.n_variables, contributions, rows, cols, keep_upper=False)
+    return ca.Function("nlp_jac_g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"], J],
+                       ["x", "p"], ["g", "jac_g_x"])
+
+
+def lagrangian_hessian(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.Function:
+    """The `hess_lag` Function for nlpsol: (x, p, lam_f, lam_g) -> upper triangle of H."""
+    lam_f = ca.MX.sym("lam_f")
+    lam_g = ca.MX.sym("lam_g", tr.n_constraints)
+    contributions, rows, cols = _mapped_blocks(tr, "hess", lam_g, threads, compiled)
+    q_rows, q_cols, q_vals = tr.objective_hessian
+    contributions.append(lam_f * ca.DM(q_vals))
+    rows.append(q_rows)
+    cols.append(q_cols)
+    H = _assemble(tr.n_variables, tr.n_variables, contributions, rows, cols, keep_upper=True)
+    return ca.Function("nlp_hess_l", [tr.nlp["x"], tr.nlp["p"], lam_f, lam_g], [H],
+                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])

@@ -1,0 +1,140 @@
+"""The one place that calls IPOPT (through casadi's nlpsol, exact Hessian, MUMPS by default).
+
+Non-convergence is data, not an exception: `solve` returns IPOPT's return status.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import casadi as ca
+import numpy as np
+
+from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
+from mltp.ocp.settings import SolverSettings
+from mltp.ocp.transcription import Transcription
+
+CONVERGED = "converged"
+
+
+@dataclass(frozen=True)
+class IterationInfo:
+    iteration: int
+    objective: float
+    inf_pr: float  # max constraint violation (scaled NLP) at the iterate
+    elapsed_s: float
+
+
+@dataclass
+class SolverOutput:
+    w: np.ndarray
+    lam_w: np.ndarray
+    lam_g: np.ndarray
+    objective: float
+    status: str  # "converged" or IPOPT's return status
+    iterations: int
+    wall_s: float
+    timings: dict = field(default_factory=dict)  # seconds in function evaluations vs the rest
+
+    @property
+    def converged(self) -> bool:
+        return self.status == CONVERGED
+
+
+class _ProgressCallback(ca.Callback):
+    """Forwards each IPOPT iterate to a Python function (the CLI draws the progress)."""
+
+    def __init__(self, n_w: int, n_g: int, n_p: int, lbg, ubg, report: Callable[[IterationInfo], None]):
+        ca.Callback.__init__(self)
+        self._dims = {"x": n_w, "g": n_g, "p": n_p, "lam_x": n_w, "lam_g": n_g, "lam_p": n_p, "f": 1}
+        self._lbg, self._ubg = lbg, ubg
+        self._report = report
+        self._iteration = 0
+        self._t0 = time.perf_counter()
+        self.construct("progress", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        return ca.Sparsity.dense(self._dims[ca.nlpsol_out(i)], 1)
+
+    def eval(self, arg):
+        g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
+        viol = np.maximum(np.maximum(self._lbg - g, g - self._ubg), 0.0)
+        self._report(IterationInfo(self._iteration, float(arg[ca.nlpsol_out().index("f")]),
+                                   float(viol.max(initial=0.0)), time.perf_counter() - self._t0))
+        self._iteration += 1
+        return [0]
+
+
+def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
+    opts = {
+        "ipopt.linear_solver": settings.linear_solver,
+        "ipopt.hessian_approximation": "exact",
+        "ipopt.max_iter": settings.max_iter,
+        "ipopt.tol": settings.tol,
+        "ipopt.acceptable_tol": settings.acceptable_tol,
+        "ipopt.max_wall_time": settings.max_wall_time,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.mu_strategy": "adaptive",
+        "ipopt.nlp_scaling_method": "gradient-based",
+        "print_time": False,
+    }
+    if warm:
+        opts.update({
+            "ipopt.warm_start_init_point": "yes",
+            "ipopt.mu_init": 1e-4,
+            "ipopt.warm_start_bound_push": 1e-6,
+            "ipopt.warm_start_slack_bound_push": 1e-6,
+            "ipopt.warm_start_mult_bound_push": 1e-6,
+        })
+    opts.update({f"ipopt.{k}": v for k, v in settings.extra_options.items()})
+    return opts
+
+
+def build_solver(tr: Transcription, settings: SolverSettings, warm: bool = False,
+                 progress: Callable[[IterationInfo], None] | None = None):
+    opts = ipopt_options(settings, warm)
+    opts["hess_lag"] = lagrangian_hessian(tr, settings.threads, settings.compile)
+    opts["jac_g"] = constraint_jacobian(tr, settings.threads, settings.compile)
+    callback = None
+    if progress is not None:
+        callback = _ProgressCallback(tr.n_variables, tr.n_constraints, tr.nlp["p"].numel(), tr.lbg, tr.ubg,
+                                     progress)
+        opts["iteration_callback"] = callback
+    solver = ca.nlpsol("mltp", "ipopt", tr.nlp, opts)
+    return solver, callback
+
+
+def solve(tr: Transcription, w0: np.ndarray, p: np.ndarray, settings: SolverSettings, *,
+          lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
+          progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
+    warm = lam_g0 is not None
+    solver, _callback = build_solver(tr, settings, warm, progress)
+    args = {"x0": w0, "p": p, "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
+    if warm:
+        args["lam_g0"] = lam_g0
+        args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(tr.n_variables)
+    t0 = time.perf_counter()
+    sol = solver(**args)
+    wall = time.perf_counter() - t0
+    stats = solver.stats()
+    status = CONVERGED if stats.get("return_status") == "Solve_Succeeded" else str(stats.get("return_status"))
+    timings = {k[len("t_wall_"):]: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
+    return SolverOutput(
+        w=np.asarray(sol["x"]).ravel(), lam_w=np.asarray(sol["lam_x"]).ravel(),
+        lam_g=np.asarray(sol["lam_g"]).ravel(), objective=float(sol["f"]), status=status,
+        iterations=int(stats.get("iter_count", 0)), wall_s=wall, timings=timings,
+    )

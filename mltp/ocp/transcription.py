@@ -1,0 +1,292 @@
+"""Direct collocation on the track-frame mesh (paper sec. 4.1, eqs. 26-30; DESIGN.md sec. 4).
+
+Decision variables, all scaled (x = x_ref + x_scale * x_scaled, see `VehicleModel`):
+- node states x_k, k = 0..N; collocation states x_{k,j} (for Radau the last collocation point is the
+  next node, so only d-1 per interval are separate variables);
+- algebraic variables z at every collocation point and every node;
+- one control u_k = (T, delta) per interval, and the interval durations h_k (free, positive).
+
+Constraints: the collocation equations p_k'(tau_j) = h_k f(x_{k,j}, u_k) (eq. 29) with the road data
+of the interval's frame or interpolated across it; continuity (Legendre only); the DAE residual at
+every collocation point and node; at each node the chassis CoM in the yz-plane of {S_k} (ds = 0)
+and within the track width minus the car's half-width; the model's path constraints at nodes;
+start speed (open sector) or periodic states (closed lap).
+Cost (eq. 30 with the lap time as the text says): sum h_k + rate penalties on the controls.
+
+The per-interval and per-node equations are SX Functions mapped over the mesh, so the NLP graph
+(MX) stays small and builds in a fraction of a second per thousand variables.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from mltp.ocp.collocation import Collocation, collocation
+from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
+from mltp.track.frames import TrackFrames
+from mltp.vehicle.model import ROAD_SIZE, VehicleModel, frame_vector
+
+
+@dataclass
+class Trajectory:
+    """Physical values of every decision variable (the unscaled NLP vector)."""
+
+    x: np.ndarray  # (N+1, nx) node states
+    xc: np.ndarray  # (N, d, nx) collocation states (for Radau, xc[k, -1] = x[k+1])
+    zc: np.ndarray  # (N, d, nz)
+    zn: np.ndarray  # (N+1, nz)
+    u: np.ndarray  # (N, nu)
+    h: np.ndarray  # (N,)
+
+
+def road_vectors(frames: TrackFrames, g: float = 9.81) -> np.ndarray:
+    """(N+1, 6) road data (omega, gravity in {S}) at the nodes."""
+    return np.hstack([frames.omega, frames.gravity_in_frame(g)])
+
+
+@dataclass
+class Transcription:
+    model: VehicleModel
+    frames: TrackFrames
+    colloc: Collocation
+    nlp: dict
+    lbw: np.ndarray
+    ubw: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    h_scale: float
+    x_ref: np.ndarray  # (N+1, nx)
+    slices: dict  # name -> slice into w
+    blocks: list  # [(Function, data inputs, variable index matrix, multiplier rows)] of the separable parts
+    objective_hessian: tuple  # constant (quadratic cost): (rows, cols, values) of the full Hessian
+    linear_jacobian: tuple  # constant Jacobian (rows, cols, values) of the linear constraints
+
+    @property
+    def n_variables(self) -> int:
+        return len(self.lbw)
+
+    @property
+    def n_constraints(self) -> int:
+        return len(self.lbg)
+
+    @property
+    def N(self) -> int:
+        return self.frames.n_intervals
+
+    def _dims(self):
+        m, N, d = self.model, self.N, self.colloc.degree
+        dc = d - 1 if self.colloc.ends_at_one else d
+        return m.nx, m.nz, m.nu, N, d, dc
+
+    def pack(self, traj: Trajectory) -> np.ndarray:
+        """Physical trajectory -> scaled NLP vector."""
+        nx, nz, nu, N, d, dc = self._dims()
+        m = self.model
+        xs = (traj.x - self.x_ref) / m.state_scale
+        xc = (traj.xc[:, :dc, :] - self.x_ref[:-1, None, :]) / m.state_scale
+        parts = [xs.ravel(), xc.ravel(), (traj.zc / m.alg_scale).ravel(), (traj.zn / m.alg_scale).ravel(),
+                 (traj.u / m.control_scale).ravel(), traj.h / self.h_scale]
+        return np.concatenate(parts)
+
+    def unpack(self, w: np.ndarray) -> Trajectory:
+        """Scaled NLP vector -> physical trajectory."""
+        nx, nz, nu, N, d, dc = self._dims()
+        m, sl = self.model, self.slices
+        x = np.asarray(w[sl["x"]]).reshape(N + 1, nx) * m.state_scale + self.x_ref
+        xc_own = np.asarray(w[sl["xc"]]).reshape(N, dc, nx) * m.state_scale + self.x_ref[:-1, None, :]
+        xc = np.concatenate([xc_own, x[1:, None, :]], axis=1) if self.colloc.ends_at_one else xc_own
+        return Trajectory(
+            x=x, xc=xc,
+            zc=np.asarray(w[sl["zc"]]).reshape(N, d, nz) * m.alg_scale,
+            zn=np.asarray(w[sl["zn"]]).reshape(N + 1, nz) * m.alg_scale,
+            u=np.asarray(w[sl["u"]]).reshape(N, nu) * m.control_scale,
+            h=np.asarray(w[sl["h"]]) * self.h_scale,
+        )
+
+
+def _interval_function(model: VehicleModel, col: Collocation, h_scale: float) -> ca.Function:
+    nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
+    dc = d - 1 if col.ends_at_one else d
+    S = ca.DM(model.state_scale)
+    xt0, xt1 = ca.SX.sym("x0", nx), ca.SX.sym("x1", nx)
+    xtc = ca.SX.sym("xc", nx, dc)
+    zt = ca.SX.sym("z", nz, d)
+    ut, ht = ca.SX.sym("u", nu), ca.SX.sym("h")
+    roads = ca.SX.sym("road", ROAD_SIZE, d)
+    ref0, ref1 = ca.SX.sym("ref0", nx), ca.SX.sym("ref1", nx)
+    p = ca.SX.sym("p", len(model.param_names))
+    u = ut * ca.DM(model.control_scale)
+    h = ht * h_scale
+    pts = [ref0 + S * xt0] + [ref0 + S * xtc[:, j] for j in range(dc)]
+    if col.ends_at_one:
+        pts.append(ref1 + S * xt1)
+    res = []
+    for j in range(1, d + 1):
+        xp = sum(col.C[r, j] * pts[r] for r in range(d + 1))
+        f, alg = model.dynamics(pts[j], zt[:, j - 1] * ca.DM(model.alg_scale), u, roads[:, j - 1], p)
+        res.append((xp - h * f) / (S * h_scale))
+        res.append(alg / ca.DM(model.alg_scale))
+    if not col.ends_at_one:
+        x_end = sum(col.D[r] * pts[r] for r in range(d + 1))
+        res.append((ref1 + S * xt1 - x_end) / S)
+    return ca.Function("interval", [xt0, xtc, xt1, zt, ut, ht, roads, ref0, ref1, p], [ca.vertcat(*res)])
+
+
+def _node_function(model: VehicleModel) -> ca.Function:
+    nx, nz, nu = model.nx, model.nz, model.nu
+    xt, zt, ut = ca.SX.sym("x", nx), ca.SX.sym("z", nz), ca.SX.sym("u", nu)
+    road, frame, ref = ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("frame", 13), ca.SX.sym("ref", nx)
+    p = ca.SX.sym("p", len(model.param_names))
+    x = ref + ca.DM(model.state_scale) * xt
+    z = zt * ca.DM(model.alg_scale)
+    u = ut * ca.DM(model.control_scale)
+    ds, n = model.track_position(x, frame)
+    _, alg = model.dynamics(x, z, u, road, p)
+    g = model.path(x, z, u, road, p)
+    return ca.Function("node", [xt, zt, ut, road, frame, ref, p],
+                       [ca.vertcat(ds, n, alg / ca.DM(model.alg_scale), g)])
+
+
+def collocation_roads(frames: TrackFrames, col: Collocation, mode: str) -> np.ndarray:
+    """(6, N*d) road data at the collocation points: the interval's frame or interpolated in tau."""
+    road = road_vectors(frames)
+    N, d = frames.n_intervals, col.degree
+    if mode == "interval_frame":
+        w = np.zeros(d)
+    elif mode == "interpolated":
+        w = col.tau[1:]
+    else:
+        raise ValueError(f"unknown road mode {mode!r}: expected 'interval_frame' or 'interpolated'")
+    pts = road[:-1, None, :] * (1 - w)[None, :, None] + road[1:, None, :] * w[None, :, None]
+    return pts.reshape(N * d, ROAD_SIZE).T
+
+
+def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, start: StartSettings,
+               objective: ObjectiveSettings, car_half_width: float, h_scale: float) -> Transcription:
+    col = collocation(mesh.scheme, mesh.degree)
+    nx, nz, nu, N, d = model.nx, model.nz, model.nu, frames.n_intervals, col.degree
+    dc = d - 1 if col.ends_at_one else d
+    n_par = len(model.param_names)
+
+    sizes = {"x": nx * (N + 1), "xc": nx * N * dc, "zc": nz * N * d, "zn": nz * (N + 1), "u": nu * N, "h": N}
+    slices, start_i = {}, 0
+    for name, size in sizes.items():
+        slices[name] = slice(start_i, start_i + size)
+        start_i += size
+    w = ca.MX.sym("w", start_i)
+    p = ca.MX.sym("p", n_par)
+    Xn = ca.reshape(w[slices["x"]], nx, N + 1)
+    Xc = ca.reshape(w[slices["xc"]], nx * dc, N)
+    Zc = ca.reshape(w[slices["zc"]], nz * d, N)
+    Zn = ca.reshape(w[slices["zn"]], nz, N + 1)
+    U = ca.reshape(w[slices["u"]], nu, N)
+    H = w[slices["h"]].T
+
+    frame_mat = np.column_stack([frame_vector(frames.s[k], frames.origin[k], frames.rotation[k])
+                                 for k in range(N + 1)])
+    x_ref = np.array(model.reference.map(N + 1)(frame_mat)).T  # (N+1, nx)
+    roads_c = collocation_roads(frames, col, mesh.road)
+    roads_n = road_vectors(frames).T
+
+    F = _interval_function(model, col, h_scale)
+    int_data = [ca.DM(roads_c), ca.DM(x_ref[:-1].T), ca.DM(x_ref[1:].T)]
+    res_int = F.map(N)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], ca.reshape(Zc, nz, d * N), U, H,
+                       *int_data, ca.repmat(p, 1, N))
+    G = _node_function(model)
+    nd_data = [ca.DM(roads_n), ca.DM(frame_mat), ca.DM(x_ref.T)]
+    U_node = ca.horzcat(U, U[:, -1])
+    res_node = G.map(N + 1)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
+    blocks = _block_structure(slices, F, int_data, G, nd_data, nx, nz, nu, N, d, dc)
+
+    g_parts = [ca.vec(res_int), ca.vec(res_node)]
+    n_block_rows = res_int.numel() + res_node.numel()
+    linear_jac = (np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros(0))
+    n_int = res_int.shape[0]
+    lbg = [np.zeros(n_int * N)]
+    ubg = [np.zeros(n_int * N)]
+    lb_node, ub_node = [], []
+    for k in range(N + 1):
+        n_lo = -frames.width_right[k] + car_half_width
+        n_hi = frames.width_left[k] - car_half_width
+        if k == 0 and not frames.closed and start.n is not None:
+            n_lo = n_hi = start.n
+        lb_node.append(np.concatenate([[0.0, n_lo], np.zeros(nz), model.path_lb]))
+        ub_node.append(np.concatenate([[0.0, n_hi], np.zeros(nz), model.path_ub]))
+    lbg.append(np.concatenate(lb_node))
+    ubg.append(np.concatenate(ub_node))
+
+    if frames.closed:
+        mask = np.flatnonzero(model.periodic)
+        S = model.state_scale[mask]
+        gap = (x_ref[N, mask] + S * Xn[mask, N] - x_ref[0, mask] - S * Xn[mask, 0]) / S
+        g_parts.append(gap)
+        jac = ca.Function("periodic_jac", [w], [ca.jacobian(gap, w)])(np.zeros(start_i)).sparse()
+        jac = jac.tocoo()
+        linear_jac = (jac.row + n_block_rows, jac.col, jac.data)
+        lbg.append(np.zeros(len(mask)))
+        ubg.append(np.zeros(len(mask)))
+
+    lap_time = h_scale * ca.sum2(H)
+    dU = U[:, 1:] - U[:, :-1]
+    if frames.closed:
+        dU = ca.horzcat(dU, U[:, 0] - U[:, -1])
+    weights = ca.DM([objective.torque_rate_weight, objective.steer_rate_weight])
+    cost = lap_time + ca.sum1(weights * ca.sum2(dU**2))
+
+    lbw, ubw = _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, start_i)
+    nlp = {"x": w, "p": p, "f": cost, "g": ca.vertcat(*g_parts)}
+    q = _rate_penalty_hessian(slices, objective, nu, N, frames.closed)
+    return Transcription(model, frames, col, nlp, lbw, ubw, np.concatenate(lbg), np.concatenate(ubg),
+                         h_scale, x_ref, slices, blocks, q, linear_jac)
+
+
+def _block_structure(slices, F, int_data, G, nd_data, nx, nz, nu, N, d, dc):
+    """Which NLP variables and multipliers each interval / node function touches (for the Hessian)."""
+    def idx(name, shape):
+        return np.arange(slices[name].start, slices[name].stop).reshape(shape, order="F")
+    ix, ixc = idx("x", (nx, N + 1)), idx("xc", (nx * dc, N))
+    izc, izn = idx("zc", (nz * d, N)), idx("zn", (nz, N + 1))
+    iu, ih = idx("u", (nu, N)), idx("h", (1, N))
+    v_int = np.vstack([ix[:, :-1], ixc, ix[:, 1:], izc, iu, ih])
+    n_int = F.size1_out(0)
+    lam_int = np.arange(n_int * N).reshape((n_int, N), order="F")
+    v_nd = np.vstack([ix, izn, np.hstack([iu, iu[:, -1:]])])
+    n_nd = G.size1_out(0)
+    lam_nd = n_int * N + np.arange(n_nd * (N + 1)).reshape((n_nd, N + 1), order="F")
+    return [(F, int_data, v_int, lam_int), (G, nd_data, v_nd, lam_nd)]
+
+
+def _rate_penalty_hessian(slices, objective, nu, N, closed):
+    """Constant Hessian of the control-rate penalty, as (rows, cols, values)."""
+    weights = [objective.torque_rate_weight, objective.steer_rate_weight]
+    rows, cols, vals = [], [], []
+    pairs = [(k, k + 1) for k in range(N - 1)] + ([(N - 1, 0)] if closed else [])
+    for c in range(nu):
+        for a, b in pairs:
+            ia, ib = slices["u"].start + a * nu + c, slices["u"].start + b * nu + c
+            w2 = 2 * weights[c]
+            rows += [ia, ib, ia, ib]
+            cols += [ia, ib, ib, ia]
+            vals += [w2, w2, -w2, -w2]
+    return np.array(rows, dtype=int), np.array(cols, dtype=int), np.array(vals)
+
+
+def _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, size):
+    N, nx = frames.n_intervals, model.nx
+    lbw, ubw = np.full(size, -np.inf), np.full(size, np.inf)
+    S = model.state_scale
+    lx = (model.state_lb - x_ref) / S  # (N+1, nx)
+    ux = (model.state_ub - x_ref) / S
+    if not frames.closed:
+        i = model.speed_index
+        lx[0, i] = ux[0, i] = (start.speed - x_ref[0, i]) / S[i]
+    lbw[slices["x"]], ubw[slices["x"]] = lx.ravel(), ux.ravel()
+    lbw[slices["xc"]] = np.repeat(lx[:-1], dc, axis=0).ravel()
+    ubw[slices["xc"]] = np.repeat(ux[:-1], dc, axis=0).ravel()
+    lbw[slices["u"]] = np.tile(model.control_lb / model.control_scale, N)
+    ubw[slices["u"]] = np.tile(model.control_ub / model.control_scale, N)
+    lbw[slices["h"]] = 1e-4 / h_scale
+    ubw[slices["h"]] = 10.0 / h_scale
+    return lbw, ubw
