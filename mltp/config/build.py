@@ -11,10 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from mltp.config.errors import InputError, Problem
-from mltp.config.schemas import CarFile, RunBody, TrackFile
+from mltp.config.schemas import CarFile, Hardpoints, RunBody, Suspension, TrackFile
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, RunSettings, SolverSettings, StartSettings
 from mltp.track.ribbon import Ribbon, TrackError
 from mltp.vehicle.params import CarParams, MagicFormula
+from mltp.vehicle.suspension import DoubleWishboneHardpoints, SuspensionSetup
 
 
 def build_car(car: CarFile) -> CarParams:
@@ -57,6 +58,34 @@ def build_car(car: CarFile) -> CarParams:
     )
 
 
+def build_suspension(car: CarFile) -> SuspensionSetup | None:
+    """The car's multibody suspension, None when its file has no `suspension:` section."""
+    sus: Suspension | None = car.suspension
+    if sus is None:
+        return None
+
+    def corner(hp: Hardpoints) -> DoubleWishboneHardpoints:
+        values = hp.model_dump()
+        gain = values.pop("rack_gain_m_per_rad")
+        return DoubleWishboneHardpoints(
+            rack_gain=gain, **{name[:-2]: tuple(point) for name, point in values.items()}
+        )
+
+    hardpoints = []
+    for axle in (sus.front, sus.rear):
+        left = corner(axle.left)
+        hardpoints += [left, left.mirrored() if axle.right is None else corner(axle.right)]
+    return SuspensionSetup(
+        hardpoints=tuple(hardpoints),
+        spring_rate=(sus.front.spring_rate_Npm,) * 2 + (sus.rear.spring_rate_Npm,) * 2,
+        damping=(sus.front.damping_Nspm,) * 2 + (sus.rear.damping_Nspm,) * 2,
+        travel=(sus.travel_m[0], sus.travel_m[1]),
+        tyre_radial_stiffness=sus.tyre_radial_stiffness_Npm,
+        tyre_radial_damping=sus.tyre_radial_damping_Nspm,
+        knuckle_mass=sus.knuckle_mass_kg,
+    )
+
+
 def build_settings(run: RunBody) -> RunSettings:
     """Solve settings of a run config (a `RunFile`, or any `RunBody`)."""
     mesh, start, objective, solver = run.mesh, run.start, run.objective, run.solver
@@ -83,6 +112,8 @@ def build_settings(run: RunBody) -> RunSettings:
             acceptable_tol=solver.acceptable_tol,
             max_wall_time=solver.max_wall_time_s,
             continuation=solver.continuation,
+            threads=solver.threads,
+            compile=solver.compile,
             extra_options=dict(solver.ipopt_options),
         ),
     )

@@ -134,6 +134,58 @@ class Tyre(_Schema):
     combined: TyreCombined = _f("combined slip weighting coefficients (Pacejka 4.E50-4.E57)")
 
 
+_Point = Annotated[list[float], Field(min_length=3, max_length=3)]
+
+
+class Hardpoints(_Schema):
+    """Double-wishbone hardpoints of one corner at the design ride height, in the design frame:
+    origin on the ground below the car's CoM, x forward, y left, z up [m]."""
+
+    upper_front_m: _Point = _f("upper wishbone inner pivot, front [m]")
+    upper_rear_m: _Point = _f("upper wishbone inner pivot, rear [m]")
+    upper_ball_m: _Point = _f("upper ball joint on the upright [m]")
+    lower_front_m: _Point = _f("lower wishbone inner pivot, front [m]")
+    lower_rear_m: _Point = _f("lower wishbone inner pivot, rear [m]")
+    lower_ball_m: _Point = _f("lower ball joint on the upright [m]")
+    tie_rod_inner_m: _Point = _f("inner tie-rod joint, on the rack (or the chassis for a toe link) [m]")
+    tie_rod_outer_m: _Point = _f("outer tie-rod joint on the upright [m]")
+    wheel_centre_m: _Point = _f("wheel centre [m]")
+    spring_chassis_m: _Point = _f("spring-damper mount on the chassis [m]")
+    spring_lower_m: _Point = _f("spring-damper mount on the lower wishbone [m]")
+    rack_gain_m_per_rad: float = _f(
+        "lateral rack travel per radian of steering-wheel angle; 0 for a corner that does not steer [m/rad]",
+        default=0.0,
+    )
+
+
+class Axle(_Schema):
+    left: Hardpoints = _f("hardpoints of the left corner")
+    right: Hardpoints | None = _f("hardpoints of the right corner; null = the left mirrored (y -> -y)", default=None)
+    spring_rate_Npm: float = _f("spring rate along the spring-damper axis [N/m]", gt=0)
+    damping_Nspm: float = _f("damping coefficient on the spring-damper's length rate [N s/m]", ge=0)
+
+
+class Suspension(_Schema):
+    """Multibody (aba) model only: the double-track ignores this section."""
+
+    front: Axle = _f("front corners (steered: rack_gain_m_per_rad > 0)")
+    rear: Axle = _f("rear corners")
+    travel_m: Annotated[list[float], Field(min_length=2, max_length=2)] = _f(
+        "[min, max] wheel travel from the design position, fitted and allowed; min < 0 < max [m]",
+        default_factory=lambda: [-0.03, 0.03],
+    )
+    tyre_radial_stiffness_Npm: float = _f("tyre radial (vertical) stiffness [N/m]", default=1.0e5, gt=0)
+    tyre_radial_damping_Nspm: float = _f("tyre radial damping [N s/m]", default=100.0, ge=0)
+    knuckle_mass_kg: float = _f("mass of one upright (knuckle), part of the unsprung mass [kg]", default=0.0, ge=0)
+
+    @field_validator("travel_m")
+    @classmethod
+    def _brackets_zero(cls, value: list[float]) -> list[float]:
+        if not value[0] < 0.0 < value[1]:
+            raise ValueError(f"[min, max] with min < 0 < max (got {value})")
+        return value
+
+
 class CarFile(_Schema):
     """A car YAML file (e.g. `cars/fsae.yaml`)."""
 
@@ -145,6 +197,10 @@ class CarFile(_Schema):
     brakes: Brakes = _f("brake system")
     powertrain: Powertrain = _f("drive limits")
     tyre: Tyre = _f("Magic Formula tyre model, the same on all four corners")
+    suspension: Suspension | None = _f(
+        "double-wishbone suspension of the multibody model; null = none (the aba model needs it)",
+        default=None,
+    )
 
 
 # --------------------------------------------------------------------------------------- track
@@ -261,7 +317,11 @@ class Solver(_Schema):
     acceptable_tol: float = _f("IPOPT acceptable tolerance [-]", default=1e-4, gt=0)
     max_wall_time_s: float = _f("wall-time limit of one solve [s]", default=3600.0, gt=0)
     continuation: bool = _f(
-        "solve a coarse mesh first and warm-start the fine one", default=True
+        "solve a coarse mesh first and warm-start the fine one (measured slower so far) [-]", default=False
+    )
+    threads: int = _f("threads for the mapped derivative evaluations [-]", default=2, ge=1, le=64)
+    compile: bool = _f(
+        "compile the per-interval derivatives with the C compiler (cached in ~/.cache/mltp)", default=True
     )
     ipopt_options: dict[str, Any] = _f(
         "further IPOPT options, passed as given (name: string, integer, number or boolean)",

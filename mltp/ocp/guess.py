@@ -25,7 +25,7 @@ def speed_profile(car: CarParams, frames: TrackFrames, v_start: float | None) ->
     mu = 0.85 * float(np.mean(peak_friction(car.tyre, car.mass * G / 4)))
     q_lift = 0.5 * car.rho_air * car.frontal_area * car.cl
     q_drag = 0.5 * car.rho_air * car.frontal_area * car.cd
-    v_top = (car.max_power / q_drag) ** (1 / 3)
+    v_top = (car.max_power / q_drag) ** (1 / 3) if q_drag > 0 else np.inf  # no drag (cd = 0): no power limit on v
     denom = car.mass * kappa - mu * q_lift
     with np.errstate(divide="ignore", invalid="ignore"):
         v_corner = np.where(denom > 0, np.sqrt(mu * car.mass * g_n / np.maximum(denom, 1e-12)), v_top)

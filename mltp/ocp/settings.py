@@ -44,7 +44,7 @@ class SolverSettings:
     max_wall_time: float = 3600.0  # [s]
     threads: int = 2  # threads for the mapped function evaluations (IPOPT itself is serial)
     compile: bool = True  # compile the block derivatives with the C compiler (cached on disk)
-    continuation: bool = True  # solve a coarse mesh first and warm-start the fine one
+    continuation: bool = False  # solve a coarse mesh first and warm-start the fine one (off: see pipeline)
     extra_options: dict = field(default_factory=dict)  # passed to IPOPT as given ("ipopt." prefix added)
 
 

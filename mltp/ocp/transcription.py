@@ -41,9 +41,15 @@ class Trajectory:
     h: np.ndarray  # (N,)
 
 
+def frame_matrix(frames: TrackFrames) -> np.ndarray:
+    """(N+1, 13) node frames packed as `frame` vectors."""
+    return np.array([frame_vector(frames.s[k], frames.origin[k], frames.rotation[k])
+                     for k in range(frames.n_intervals + 1)])
+
+
 def road_vectors(frames: TrackFrames, g: float = 9.81) -> np.ndarray:
-    """(N+1, 6) road data (omega, gravity in {S}) at the nodes."""
-    return np.hstack([frames.omega, frames.gravity_in_frame(g)])
+    """(N+1, 19) road data (omega, gravity in {S}, the frame) at the nodes."""
+    return np.hstack([frames.omega, frames.gravity_in_frame(g), frame_matrix(frames)])
 
 
 @dataclass
@@ -184,8 +190,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     U = ca.reshape(w[slices["u"]], nu, N)
     H = w[slices["h"]].T
 
-    frame_mat = np.column_stack([frame_vector(frames.s[k], frames.origin[k], frames.rotation[k])
-                                 for k in range(N + 1)])
+    frame_mat = frame_matrix(frames).T
     x_ref = np.array(model.reference.map(N + 1)(frame_mat)).T  # (N+1, nx)
     roads_c = collocation_roads(frames, col, mesh.road)
     roads_n = road_vectors(frames).T
@@ -279,9 +284,9 @@ def _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, size):
     S = model.state_scale
     lx = (model.state_lb - x_ref) / S  # (N+1, nx)
     ux = (model.state_ub - x_ref) / S
-    if not frames.closed:
-        i = model.speed_index
-        lx[0, i] = ux[0, i] = (start.speed - x_ref[0, i]) / S[i]
+    if not frames.closed:  # open sector: straight-line running at the start speed
+        for i, value in model.start_state(start.speed).items():
+            lx[0, i] = ux[0, i] = (value - x_ref[0, i]) / S[i]
     lbw[slices["x"]], ubw[slices["x"]] = lx.ravel(), ux.ravel()
     lbw[slices["xc"]] = np.repeat(lx[:-1], dc, axis=0).ravel()
     ubw[slices["xc"]] = np.repeat(ux[:-1], dc, axis=0).ravel()

@@ -193,6 +193,6 @@ def build(car: CarParams) -> VehicleModel:
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=np.array([name != "s" for name in STATES]),
-        speed_index=STATES.index("vx"),
+        start_state=lambda v0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0},
         initial_guess=initial_guess,
     )

@@ -1,10 +1,11 @@
 """The one vehicle-model interface both models implement, so the transcription never branches.
 
 Signals exchanged with the transcription (all casadi Functions, SX inside):
-- `road` (6): the ribbon data at a point, (omega_x, omega_y, omega_z) [rad/m] = angular velocity of
-  {S} per metre in {S}, and (g_x, g_y, g_z) [m/s^2] = gravity expressed in {S}
-  (see `mltp.track.frames`).
 - `frame` (13): a node frame {S_k}: s_k [m], origin o_k (3) [m], R_gs column-major (9).
+- `road` (19): the ribbon data at a point, (omega_x, omega_y, omega_z) [rad/m] = angular velocity of
+  {S} per metre in {S}, (g_x, g_y, g_z) [m/s^2] = gravity expressed in {S}
+  (see `mltp.track.frames`), then the 13 entries of the local road frame (its xy-plane is the road
+  plane a multibody tyre contacts). Between nodes the transcription may interpolate road linearly.
 - `p`: setup parameters (`param_names`), NLP parameters so that sweeps rebuild nothing.
 
 Functions (names are what `casadi.Function.name()` returns):
@@ -25,8 +26,8 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
-ROAD_SIZE = 6
 FRAME_SIZE = 13
+ROAD_SIZE = 6 + FRAME_SIZE
 
 
 def frame_vector(s: float, origin: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -66,7 +67,7 @@ class VehicleModel:
     output_extra_names: tuple[str, ...]
     output_extra_units: tuple[str, ...]
     periodic: np.ndarray  # bool mask of the states equal at the first and last node of a closed lap
-    speed_index: int  # the state fixed to the start speed on open sectors
+    start_state: Callable = field(repr=False)  # v0 -> {state index: value} fixed at node 0 of open sectors
     initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax) -> (X, Z, U) physical
 
     @property

@@ -134,51 +134,39 @@ class MultibodyParams:
         cls,
         car,
         *,
+        joints: tuple[PolynomialSuspension, ...] | None = None,
         knuckle_mass: float = 0.0,
         wheel_transverse_inertia: float | None = None,
         gravity: float = 9.81,
     ) -> MultibodyParams:
-        """Tree of a `CarParams` with ideal suspensions: vertical travel, vertical kingpin.
+        """Tree of a `CarParams` with the given suspension joints, or ideal ones.
 
-        Unsprung mass per corner = wheel_mass + knuckle_mass; the chassis carries the rest and its
-        CoM follows from the car's CoM (a behind the front axle, cog_height above the ground) and
-        the wheel centres at height wheel_radius. The chassis inertia is the car's. Each corner is
-        a `PolynomialSuspension` with d_bh = hub + z e_z, Theta_1 = delta / steering_ratio at the
-        front (0 at the rear), Theta_2 the static camber (negative camber tilts the top of the
-        wheel inboard), Theta_3 = 0; its spring length polynomial is l = -z. The wheel transverse
-        inertia defaults to half the spin inertia (thin disc).
+        `joints` (FL, FR, RL, RR) are in the design frame {D} (origin on the ground below the
+        car's CoM, x forward, y left, z up) with upright, unsteered wheels at z = 0, e.g. the
+        fits of `mltp.vehicle.suspension.SuspensionSetup`; None gives ideal suspensions: vertical
+        travel d_bh = centre + z e_z at the wheel centres (a, +-t_f/2, R), (-b, +-t_r/2, R),
+        vertical kingpin, Theta_1 = delta / steering_ratio at the front (0 at the rear), spring
+        length l = -z. Unsprung mass per corner = wheel_mass + knuckle_mass; the chassis carries
+        the rest and its CoM (the origin of {B}) follows from the car's CoM (cog_height above the
+        ground of {D}) and the design wheel centres. Each joint is moved to {B} and gets the
+        car's static camber as a constant added to Theta_2 (negative camber tilts the top of
+        the wheel inboard). The chassis inertia is the car's. The wheel transverse inertia
+        defaults to half the spin inertia (thin disc).
         """
+        if joints is None:
+            joints = _ideal_joints(car)
+        if len(joints) != 4:
+            raise ValueError(f"one joint per corner (FL, FR, RL, RR), got {len(joints)}")
         m_u = car.wheel_mass + knuckle_mass
         m_s = car.mass - 4.0 * m_u
-        centres = np.array(
-            [
-                (car.a, 0.5 * car.track_front, car.wheel_radius),
-                (car.a, -0.5 * car.track_front, car.wheel_radius),
-                (-car.b, 0.5 * car.track_rear, car.wheel_radius),
-                (-car.b, -0.5 * car.track_rear, car.wheel_radius),
-            ]
-        )
+        centres = np.array([[float(p(0.0, 0.0)) for p in j.q_bh[:3]] for j in joints])
         p_cog = np.array([0.0, 0.0, car.cog_height])
         p_s = (car.mass * p_cog - m_u * centres.sum(axis=0)) / m_s
         cambers = (car.camber_front, car.camber_front, car.camber_rear, car.camber_rear)
-        joints = []
-        for k, (centre, camber) in enumerate(zip(centres, cambers, strict=True)):
-            hub = centre - p_s
-            left = centre[1] > 0.0
-            steer_gain = 1.0 / car.steering_ratio if k < 2 else 0.0
-            joints.append(
-                PolynomialSuspension(
-                    q_bh=(
-                        _linear(hub[0]),
-                        _linear(hub[1]),
-                        _linear(hub[2], a_z=1.0),
-                        _linear(0.0, a_delta=steer_gain),
-                        _linear(-camber if left else camber),
-                        _linear(0.0),
-                    ),
-                    spring_length=_linear(0.0, a_z=-1.0),
-                )
-            )
+        mounted = tuple(
+            _mounted(j, -p_s, -camber if centre[1] > 0.0 else camber)
+            for j, centre, camber in zip(joints, centres, cambers, strict=True)
+        )
         return cls(
             chassis_mass=m_s,
             chassis_inertia=np.diag([car.inertia_xx, car.inertia_yy, car.inertia_zz]),
@@ -189,10 +177,44 @@ class MultibodyParams:
                 if wheel_transverse_inertia is None
                 else wheel_transverse_inertia
             ),
-            joints=tuple(joints),
+            joints=mounted,
             knuckle_mass=knuckle_mass,
             gravity=(0.0, 0.0, -gravity),
         )
+
+
+def _ideal_joints(car) -> tuple[PolynomialSuspension, ...]:
+    """Vertical sliders at the wheel centres in {D}, steered at the front (see `from_car`)."""
+    centres = (
+        (car.a, 0.5 * car.track_front, car.wheel_radius),
+        (car.a, -0.5 * car.track_front, car.wheel_radius),
+        (-car.b, 0.5 * car.track_rear, car.wheel_radius),
+        (-car.b, -0.5 * car.track_rear, car.wheel_radius),
+    )
+    return tuple(
+        PolynomialSuspension(
+            q_bh=(
+                _linear(c[0]),
+                _linear(c[1]),
+                _linear(c[2], a_z=1.0),
+                _linear(0.0, a_delta=1.0 / car.steering_ratio if k < 2 else 0.0),
+                _linear(0.0),
+                _linear(0.0),
+            ),
+            spring_length=_linear(0.0, a_z=-1.0),
+        )
+        for k, c in enumerate(centres)
+    )
+
+
+def _mounted(joint: PolynomialSuspension, shift, theta_2: float) -> PolynomialSuspension:
+    """The joint with d_bh moved by `shift` and the constant theta_2 added to Theta_bh,2."""
+    offsets = tuple(shift) + (0.0, theta_2, 0.0)
+    q_bh = tuple(
+        CubicPolynomial2D((p.coeffs[0] + float(o),) + p.coeffs[1:])
+        for p, o in zip(joint.q_bh, offsets, strict=True)
+    )
+    return PolynomialSuspension(q_bh, joint.spring_length)
 
 
 @dataclass(frozen=True)

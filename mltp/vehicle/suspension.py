@@ -220,3 +220,54 @@ def mirror_joint(joint: PolynomialSuspension) -> PolynomialSuspension:
         tuple(flip(p, s) for p, s in zip(joint.q_bh, MIRROR_SIGNS, strict=True)),
         flip(joint.spring_length, 1.0),
     )
+
+
+@dataclass(frozen=True)
+class SuspensionSetup:
+    """Double-wishbone corners, springs and tyre radial compliance of the multibody model (SI).
+
+    Hardpoints are in the design frame {D}: origin on the ground below the car's CoM, x forward,
+    y left, z up, car at its design ride height (`mltp.vehicle.multibody.MultibodyParams`
+    moves them to the chassis frame {B}). Spring rates act along the spring (N/m), dampers on the
+    rate of change of its length (N s/m); the spring preload is chosen so that the car sits at its
+    design position under its static load (`mltp.vehicle.multibody_model`). Corners FL, FR, RL, RR.
+    """
+
+    hardpoints: tuple[DoubleWishboneHardpoints, ...]
+    spring_rate: tuple[float, ...]  # [N/m] along the spring
+    damping: tuple[float, ...]  # [N s/m] on the spring's length rate
+    travel: tuple[float, float] = (-0.03, 0.03)  # fitted (and allowed) range of z [m]
+    tyre_radial_stiffness: float = 1.0e5  # k_t [N/m]
+    tyre_radial_damping: float = 100.0  # c_t [N s/m]
+    knuckle_mass: float = 0.0  # [kg], the paper's choice is 0
+
+    def __post_init__(self):
+        for name in ("hardpoints", "spring_rate", "damping"):
+            value = tuple(getattr(self, name))
+            if len(value) != 4:
+                raise ValueError(f"{name}: one entry per corner (FL, FR, RL, RR), got {len(value)}")
+            object.__setattr__(self, name, value)
+        if not self.travel[0] < 0.0 < self.travel[1]:
+            raise ValueError(f"travel must bracket 0, got {self.travel}")
+        if min(self.spring_rate) <= 0.0 or min(self.damping) < 0.0:
+            raise ValueError("spring rates must be positive and damping non-negative")
+        if self.tyre_radial_stiffness <= 0.0 or self.tyre_radial_damping < 0.0:
+            raise ValueError("tyre radial stiffness must be positive and its damping non-negative")
+
+    @classmethod
+    def mirrored(cls, front_left: DoubleWishboneHardpoints, rear_left: DoubleWishboneHardpoints,
+                 spring_rate: tuple[float, float], damping: tuple[float, float],
+                 **kwargs) -> SuspensionSetup:
+        """Right corners as mirror images of the left; rates and damping given per axle."""
+        return cls(
+            hardpoints=(front_left, front_left.mirrored(), rear_left, rear_left.mirrored()),
+            spring_rate=(spring_rate[0],) * 2 + (spring_rate[1],) * 2,
+            damping=(damping[0],) * 2 + (damping[1],) * 2,
+            **kwargs,
+        )
+
+    def fit(self, steer_range: float, n_z: int = 13, n_delta: int = 11) -> tuple[SuspensionFit, ...]:
+        """Cubic fits of the four corners on the grid travel x (-steer_range, steer_range) [rad]."""
+        z = np.linspace(self.travel[0], self.travel[1], n_z)
+        delta = np.linspace(-steer_range, steer_range, n_delta)
+        return tuple(fit_double_wishbone(hp, z, delta) for hp in self.hardpoints)

@@ -1,0 +1,216 @@
+"""`mltp` command line (DESIGN.md sec. 1.1): parse, call the library, render. The only module that prints.
+
+Exit codes: 0 solved and converged; 1 the solver did not converge (the result is still written);
+2 bad input or usage (nothing written); 130 interrupted (nothing half-written).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+from rich.console import Console
+from rich.live import Live
+from rich.table import Table
+
+from mltp.config import InputError, json_schema, load_run
+from mltp.config.errors import Problem
+from mltp.track.ribbon import TrackError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Minimum-lap-time planning of race cars on 3D tracks.")
+track_app = typer.Typer(no_args_is_help=True, help="Track files: import public data.")
+app.add_typer(track_app, name="track")
+out = Console()
+err = Console(stderr=True)
+
+
+def _fail_input(error: Exception) -> None:
+    err.print(f"[bold red]error:[/] {error}", markup=True, highlight=False)
+    raise typer.Exit(2)
+
+
+def _load(config: Path, overrides: list[str]):
+    try:
+        return load_run(config, overrides)
+    except InputError as e:
+        _fail_input(e)
+
+
+class _IpoptProgress:
+    """One live line per stage: iteration, objective, primal infeasibility, elapsed time."""
+
+    def __init__(self, console: Console):
+        self.console = console
+        self.live: Live | None = None
+        self.stage = ""
+        self.last = None
+
+    def __call__(self, stage, info) -> None:
+        if stage != self.stage:
+            self.close()
+            self.stage = stage
+            self.live = Live(console=self.console, refresh_per_second=4, transient=False)
+            self.live.start()
+        self.last = info
+        self.live.update(f"[cyan]{stage:>10}[/] iter {info.iteration:4d}  objective {info.objective:12.6f}  "
+                         f"inf_pr {info.inf_pr:9.2e}  {info.elapsed_s:7.1f} s")
+
+    def close(self) -> None:
+        if self.live is not None:
+            self.live.stop()
+            self.live = None
+
+
+def _summary_table(rows: list[dict], title: str | None = None) -> Table:
+    table = Table(title=title)
+    for col in ("model", "status", "sector time [s]", "nodes", "variables", "constraints", "iterations", "wall [s]"):
+        table.add_column(col, justify="right" if col not in ("model", "status") else "left")
+    for r in rows:
+        style = "green" if r["status"] == "converged" else "red"
+        table.add_row(r["model"], f"[{style}]{r['status']}[/]", f"{r['lap_time_s']:.3f}", str(r["nodes"]),
+                      str(r["variables"]), str(r["constraints"]), str(r["iterations"]), f"{r['wall_s']:.1f}")
+    return table
+
+
+@app.command()
+def solve(
+    config: Path = typer.Argument(..., help="run config YAML"),
+    model: Optional[str] = typer.Option(None, "--model", help="dt or aba (default: the config's model)"),
+    out_file: Optional[Path] = typer.Option(None, "--out", help="result file (default results/<config>.h5)"),
+    nodes: Optional[int] = typer.Option(None, "--nodes", help="number of mesh intervals N"),
+    set_: list[str] = typer.Option([], "--set", help="override KEY=VALUE (dotted path), repeatable"),
+    warm_start: Optional[Path] = typer.Option(None, "--warm-start", help="earlier result to start from"),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress output"),
+    as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+) -> None:
+    """Solve one case and write one HDF5 result."""
+    from mltp.pipeline import solve_case
+    from mltp.results.h5io import read_summary, write_result
+
+    overrides = list(set_)
+    if nodes is not None:
+        overrides += [f"mesh.nodes={nodes}", "mesh.spacing_m=null"]
+    run = _load(config, overrides)
+    if warm_start is not None and not warm_start.is_file():
+        _fail_input(InputError([Problem(source="--warm-start", key="", value=str(warm_start),
+                                        expected="an existing mltp result file (.h5)")]))
+    target = out_file or Path("results") / f"{config.stem}.h5"
+    progress = None if (quiet or as_json) else _IpoptProgress(err)
+    try:
+        result = solve_case(run, model=model, warm_start=warm_start, progress=progress)
+    except InputError as e:
+        _fail_input(e)
+    except KeyboardInterrupt:
+        err.print("[red]interrupted: nothing written[/]")
+        raise typer.Exit(130)
+    finally:
+        if progress is not None:
+            progress.close()
+    write_result(target, result)
+    rows = read_summary(target)
+    if as_json:
+        out.print_json(json.dumps({"file": str(target), "models": rows}))
+    elif not quiet:
+        out.print(_summary_table(rows, title=f"{run.ribbon.name}: {target}"))
+    raise typer.Exit(0 if result.converged else 1)
+
+
+@app.command()
+def validate(config: Path = typer.Argument(..., help="run config YAML"),
+             set_: list[str] = typer.Option([], "--set", help="override KEY=VALUE")) -> None:
+    """Load and validate a run config with its car and track; print what was found."""
+    run = _load(config, list(set_))
+    car, rib, st = run.car, run.ribbon, run.settings
+    table = Table(title=f"{config}: valid", show_header=False)
+    table.add_row("car", f"{car.name} ({run.car_source}): {car.mass:.1f} kg, wheelbase {car.wheelbase:.3f} m, "
+                         f"{car.max_power / 1000:.0f} kW, k_b {car.brake_balance:.2f}, k_a {car.aero_balance:.2f}")
+    table.add_row("track", f"{rib.name} ({run.track_source}): {rib.length:.1f} m, "
+                           f"{'closed lap' if rib.closed else 'open sector'}")
+    mesh = f"{st.mesh.nodes} intervals" if st.mesh.nodes else f"spacing {st.mesh.spacing} m"
+    table.add_row("mesh", f"{mesh}, {st.mesh.placement}, {st.mesh.scheme} degree {st.mesh.degree}, "
+                          f"road {st.mesh.road}")
+    table.add_row("model", st.model)
+    table.add_row("config sha256", run.sha256)
+    out.print(table)
+
+
+@app.command()
+def schema(kind: str = typer.Argument("run", help="run, car or track"),
+           output: Optional[Path] = typer.Option(None, "-o", "--output", help="write to FILE")) -> None:
+    """JSON Schema of the YAML files (for editors)."""
+    try:
+        text = json.dumps(json_schema(kind), indent=2)
+    except InputError as e:
+        _fail_input(e)
+    if output is None:
+        sys.stdout.write(text + "\n")
+    else:
+        output.write_text(text + "\n")
+
+
+@app.command()
+def summary(files: list[Path] = typer.Argument(..., help="result files"),
+            csv_file: Optional[Path] = typer.Option(None, "--csv", help="also write the table as CSV"),
+            markdown: bool = typer.Option(False, "--markdown", help="print a Markdown table")) -> None:
+    """Table of results: model, status, lap time, nodes, variables, iterations, wall time."""
+    from mltp.results.h5io import read_summary
+
+    rows = []
+    for f in files:
+        if not f.is_file():
+            _fail_input(InputError([Problem(source=str(f), key="", expected="an existing result file")]))
+        try:
+            rows += read_summary(f)
+        except (OSError, KeyError) as e:
+            _fail_input(InputError([Problem(source=str(f), key="", expected=f"an mltp result file ({e})")]))
+    keys = ["file", "track", "model", "status", "lap_time_s", "nodes", "variables", "constraints",
+            "iterations", "wall_s"]
+    if csv_file is not None:
+        with open(csv_file, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=keys)
+            writer.writeheader()
+            writer.writerows(rows)
+    if markdown:
+        lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+        lines += ["| " + " | ".join(f"{r[k]:.3f}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |"
+                  for r in rows]
+        sys.stdout.write("\n".join(lines) + "\n")
+    else:
+        out.print(_summary_table(rows))
+
+
+@track_app.command("import")
+def track_import(
+    source: Path = typer.Argument(..., help="CSV file"),
+    fmt: str = typer.Option(..., "--format", help="centerline or bounds3d"),
+    output: Path = typer.Option(..., "-o", "--output", help="track YAML to write"),
+    closed: bool = typer.Option(True, "--closed/--open", help="closed lap or open sector"),
+    s_from: Optional[float] = typer.Option(None, "--from", help="sector start, arc length [m]"),
+    s_to: Optional[float] = typer.Option(None, "--to", help="sector end, arc length [m]"),
+    name: Optional[str] = typer.Option(None, "--name", help="track name (default: the file name)"),
+) -> None:
+    """Convert public track data (centre line + widths, or 3D left/right bounds) to a track YAML."""
+    from mltp.track.importers import import_bounds3d_csv, import_centerline_csv, ribbon_from_track_dict, write_track_yaml
+
+    importers = {"centerline": import_centerline_csv, "bounds3d": import_bounds3d_csv}
+    if fmt not in importers:
+        _fail_input(InputError([Problem(source="--format", key="", value=fmt,
+                                        expected="centerline or bounds3d")]))
+    if not source.is_file():
+        _fail_input(InputError([Problem(source=str(source), key="", expected="an existing CSV file")]))
+    try:
+        data = importers[fmt](source, closed=closed, s_from=s_from, s_to=s_to, name=name)
+        ribbon = ribbon_from_track_dict(data)
+    except TrackError as e:
+        _fail_input(e)
+    write_track_yaml(output, data)
+    out.print(f"{output}: {ribbon.name}, {ribbon.length:.1f} m, {'closed' if ribbon.closed else 'open'}, "
+              f"{len(data['centerline']['x_m'])} samples")
+
+
+def main() -> None:  # pragma: no cover - console entry
+    app()

@@ -1,0 +1,115 @@
+"""Tyre-road contact of the multibody model: frame {N}, penalty normal load, Magic Formula.
+
+Paper sec. 2.3 (Fig. 5). The road is locally the plane through o with unit normal n (the xy-plane
+of the track frame; n is re-normalised because the transcription may interpolate the frame
+linearly). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose g_gh):
+
+- {N}: x_n = (y_h x n) / |y_h x n| (wheel plane meets road plane, forward), z_n = n,
+  y_n = z_n x x_n (to the left, in the road plane);
+- r_up = x_n x y_h is the wheel-plane direction closest to n, and the inclination (camber, ISO)
+  gamma = atan2(-y_h . n, r_up . n) is positive when the top of the wheel leans to +y_n;
+- the lowest point of the undeformed longitudinal section is P = c - R0 r_up; its depth below the
+  road, d = -n . (P - o) = R0 cos(gamma) - n . (c - o), is the radial deflection;
+- normal load F_z = smooth_positive(k_t d + c_t d_dot, FZ_EPS) along n (eq. 15 smoothed so that
+  the NLP stays twice differentiable; see `mltp.vehicle.tyre.smooth_positive`: at most FZ_EPS/2 =
+  10 N too high at touchdown, under 0.15 N at loads above 700 N, and a force of about
+  FZ_EPS^2 / (4 k_t |d|), 0.1 N at 1 cm, on a wheel in the air); d_dot = -n . v_P with v_P the
+  velocity of the knuckle's material point at P (exact by Danskin's argument, P being the
+  minimiser of the height on the section circle). Without damping F_z is conservative: it acts
+  along n through P, and -dd is exactly its virtual work per unit load;
+- contact point O_n = P + d n on the road plane; slips from the velocity of the knuckle's
+  material point at O_n resolved on x_n, y_n (the tyre's sliding velocity, the spin omega being
+  relative to the knuckle) and the effective rolling radius R_e, then the same Magic Formula as
+  the double-track (`mltp.vehicle.tyre`, ISO signs) gives F_x, F_y along x_n, y_n.
+
+The resultant (F_x, F_y, F_z) at O_n is returned as a wrench on the wheel in {H} (eq. 17,
+Ad*_{g_hn} W_t written as r x f). The self-aligning and rolling-resistance moments are neglected,
+as in the double-track.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from mltp.spatial import rotation, translation
+from mltp.vehicle import tyre
+from mltp.vehicle.params import MagicFormula
+
+FZ_EPS = 20.0  # [N] smoothing of the penalty load (the double-track's value)
+
+
+@dataclass(frozen=True)
+class TyreContact:
+    """Penalty contact of one tyre (SI); `mf` None makes it frictionless (F_z only)."""
+
+    mf: MagicFormula | None
+    radial_stiffness: float  # k_t [N/m]
+    radial_damping: float  # c_t [N s/m]
+    unloaded_radius: float  # R0 [m]
+    rolling_radius: float  # R_e, of the slip ratio [m]
+
+    def __post_init__(self):
+        if self.radial_stiffness <= 0.0 or self.radial_damping < 0.0:
+            raise ValueError("radial stiffness must be positive and radial damping non-negative")
+        if self.unloaded_radius <= 0.0 or self.rolling_radius <= 0.0:
+            raise ValueError("tyre radii must be positive")
+
+
+@dataclass(frozen=True)
+class ContactForces:
+    """One tyre at one instant (casadi expressions)."""
+
+    W_h: object  # 6 x 1 wrench on the wheel, components in {H}
+    fz_penalty: object  # k_t d + c_t d_dot before smoothing [N]
+    fz: object  # smoothed normal load [N]
+    fx: object  # along x_n [N]
+    fy: object  # along y_n [N]
+    slip_ratio: object  # kappa [-] (0 when frictionless)
+    slip_angle: object  # alpha [rad] (0 when frictionless)
+    camber: object  # gamma [rad]
+    deflection: object  # d [m]
+
+
+def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactForces:
+    """Contact forces of the wheel on knuckle pose g_gh, knuckle twist V_h (in {H}) and spin
+    omega (relative to the knuckle), on the road plane through `origin` with normal `normal`."""
+    R, c = rotation(g_gh), translation(g_gh)
+    n = normal / ca.norm_2(normal)
+    y_h = R[:, 1]
+    x_n = ca.cross(y_h, n)
+    x_n = x_n / ca.norm_2(x_n)
+    y_n = ca.cross(n, x_n)
+    r_up = ca.cross(x_n, y_h)
+    cos_g = ca.dot(n, r_up)
+    gamma = ca.atan2(-ca.dot(y_h, n), cos_g)
+    P = c - t.unloaded_radius * r_up
+    d = -ca.dot(n, P - origin)
+    O_n = P + d * n
+    v_h, w_h = V_h[0:3], V_h[3:6]
+
+    def velocity(point):  # of the knuckle's material point, in {G}
+        return R @ (v_h + ca.cross(w_h, R.T @ (point - c)))
+
+    d_dot = -ca.dot(n, velocity(P))
+    fz_penalty = t.radial_stiffness * d + t.radial_damping * d_dot
+    fz = tyre.smooth_positive(fz_penalty, FZ_EPS)
+    if t.mf is None:
+        fx = fy = kappa = alpha = ca.SX(0)
+    else:
+        v_o = velocity(O_n)
+        kappa, alpha = tyre.slips(ca.dot(v_o, x_n), ca.dot(v_o, y_n), omega, t.rolling_radius)
+        fx, fy = tyre.magic_formula(t.mf, fz, kappa, alpha, gamma)
+    f_h = R.T @ (fx * x_n + fy * y_n + fz * n)
+    r_h = R.T @ (O_n - c)
+    return ContactForces(
+        W_h=ca.vertcat(f_h, ca.cross(r_h, f_h)),
+        fz_penalty=fz_penalty,
+        fz=fz,
+        fx=fx,
+        fy=fy,
+        slip_ratio=kappa,
+        slip_angle=alpha,
+        camber=gamma,
+        deflection=d,
+    )

@@ -1,0 +1,353 @@
+"""The multibody (ABA) vehicle model behind the `VehicleModel` interface (name "aba").
+
+Paper sec. 2-3: the chassis-knuckle-wheel tree of `mltp.vehicle.multibody` with fitted
+double-wishbone joints (`mltp.vehicle.suspension`), the tyre contact of `mltp.vehicle.contact` and
+the external wrenches of sec. 2.4:
+
+- wheel k (eq. 17): tyre wrench, drive torque T_d (rear) and brake torque T_b about y_h, from
+  `double_track.wheel_torques(T, brake_balance)` (eq. 18, the same smoothed split);
+- knuckle k (eq. 19): the brake reaction -T_b about y_h;
+- chassis (eq. 20): the drive reactions -T_d moved to {B} with Ad*_{g_bh}, drag D = q cd against
+  x_b at the car's CoM, downforce L = q cl against z_b split k_a / (1 - k_a) at the front and rear
+  axles (at the CoM height), q = rho A vx^2 / 2 with vx the chassis' forward speed;
+- weights of every body from `MultibodyParams.gravity` ({G}: (0, 0, -9.81));
+- suspension k (eqs. 13-14): linear spring-damper along the fitted spring length l(z, delta),
+  k_s (l - l0) + c_d l_dot, l0 such that the car rests at its design position (z = 0) under its
+  static weight (solved at build time, `design_preload`).
+
+Setup parameters p (`PARAMETER_FIELDS`): brake_balance, aero_balance, cl, cd and max_power enter
+symbolically; the mass does not (the tree's inertias are fixed at build time: rebuild the model to
+change the mass). The steer is piecewise constant per interval like the double-track's controls,
+so deltadot = deltaddot = 0. No algebraic variables (nz = 0).
+
+Road (19 = omega_S, gravity in {S}, the road frame s, o, R_gs): the tyres contact the plane through
+o with normal R_gs[:, 2]; gravity is taken from {G} (the road's gravity entries are that vector
+in {S}, redundant here) and the ribbon's omega is not needed. Neglected: the ribbon's curvature
+under the contact patches (the plane is tangent at the frame's origin: on a crest of normal
+curvature omega_y the wheels a metre away sit omega_y / 2 m^2 too high), anti-roll bars, bump
+stops, and the chassis' compliance.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from mltp.spatial import Ad_star
+from mltp.vehicle.contact import ContactForces, TyreContact, tyre_contact
+from mltp.vehicle.double_track import EXTRA as DT_EXTRA
+from mltp.vehicle.double_track import EXTRA_UNITS as DT_EXTRA_UNITS
+from mltp.vehicle.double_track import wheel_torques
+from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
+from mltp.vehicle.multibody import CORNERS, N_STATES, STATE_NAMES, MultibodyParams, aba
+from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
+from mltp.vehicle.suspension import SuspensionSetup
+
+STATE_UNITS: tuple[str, ...] = (
+    ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3 + ("m",) * 4 + ("m/s",) * 4
+    + ("rad/s",) * 4
+)
+CONTROLS = ("T", "delta")
+CONTROL_UNITS = ("N m", "rad")
+#: The double-track's outputs, then the cambers, tyre deflections and vertical acceleration.
+EXTRA: tuple[str, ...] = DT_EXTRA + tuple(f"camber_{c.lower()}" for c in CORNERS) + tuple(
+    f"deflection_{c.lower()}" for c in CORNERS
+) + ("az",)
+EXTRA_UNITS: tuple[str, ...] = DT_EXTRA_UNITS + ("rad",) * 4 + ("m",) * 4 + ("m/s^2",)
+
+I_YAW, I_PITCH, I_ROLL = 3, 4, 5
+I_VX = STATE_NAMES.index("vx_gb")
+I_Z, I_ZDOT, I_OMEGA = 12, 16, 20
+#: Accelerations that vanish at a static equilibrium on a flat road: vz, wx, wy, zddot (4).
+STATIC_ROWS = (8, 9, 10, 16, 17, 18, 19)
+E_Y = ca.DM([0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
+_NEWTON = {"abstol": 1e-10, "max_iter": 50}
+
+
+@dataclass(frozen=True)
+class MultibodyVehicle:
+    """Everything the multibody model evaluates: tree, tyres, springs, aero points in {B}."""
+
+    car: CarParams
+    tree: MultibodyParams
+    tyre: TyreContact
+    spring_rate: tuple[float, ...]
+    damping: tuple[float, ...]
+    cog: np.ndarray  # the car's CoM in {B} [m]
+
+    @classmethod
+    def from_setup(cls, car: CarParams, suspension: SuspensionSetup) -> MultibodyVehicle:
+        joints = tuple(f.joint for f in suspension.fit(car.max_steer))
+        tree = MultibodyParams.from_car(car, joints=joints, knuckle_mass=suspension.knuckle_mass)
+        m_u = car.wheel_mass + suspension.knuckle_mass
+        cog = m_u * tree.hub_positions().sum(axis=0) / car.mass
+        weight = car.mass * -tree.gravity[2]
+        k_t = suspension.tyre_radial_stiffness
+        contact = TyreContact(
+            mf=car.tyre,
+            radial_stiffness=k_t,
+            radial_damping=suspension.tyre_radial_damping,
+            unloaded_radius=car.wheel_radius + 0.25 * weight / k_t,
+            rolling_radius=car.wheel_radius,
+        )
+        return cls(car, tree, contact, suspension.spring_rate, suspension.damping, cog)
+
+    def wrenches(self, x, T, delta, origin, normal, sp, l0, v_aero, tyre: TyreContact):
+        """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated)."""
+        car = self.car
+        torques, t_drive = wheel_torques(T, sp["brake_balance"])
+        drive = [0.0, 0.0, 0.5 * t_drive, 0.5 * t_drive]
+        brake = [torques[k] - drive[k] for k in range(4)]
+        tau = ca.vertcat(*[
+            j.spring_generalised_force(x[I_Z + k], x[I_ZDOT + k], delta, 0.0,
+                                       self.spring_rate[k], l0[k], self.damping[k])
+            for k, j in enumerate(self.tree.joints)
+        ])
+        q = 0.5 * car.rho_air * car.frontal_area * v_aero**2
+        lift, drag = q * sp["cl"], q * sp["cd"]
+        cog = ca.DM(self.cog)
+        aero_forces = (
+            (cog, ca.vertcat(-drag, 0.0, 0.0)),
+            (cog + ca.DM([car.a, 0.0, 0.0]), ca.vertcat(0.0, 0.0, -sp["aero_balance"] * lift)),
+            (cog - ca.DM([car.b, 0.0, 0.0]), ca.vertcat(0.0, 0.0, -(1 - sp["aero_balance"]) * lift)),
+        )
+        W_aero = sum((ca.vertcat(f, ca.cross(r, f)) for r, f in aero_forces), ca.DM.zeros(6))
+        contacts: list[ContactForces] = []
+
+        def W_be(kin):
+            W = W_aero
+            for k, c in enumerate(kin.corners):
+                W = W - Ad_star(c.joint.g_bh) @ (E_Y * drive[k])
+            return W
+
+        def W_we(kin):
+            for k, c in enumerate(kin.corners):
+                contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], origin, normal))
+            return ca.horzcat(*[contacts[k].W_h + E_Y * (drive[k] + brake[k]) for k in range(4)])
+
+        W_he = ca.horzcat(*[-E_Y * brake[k] for k in range(4)])
+        return tau, W_be, W_he, W_we, contacts, t_drive
+
+    def xdot(self, x, u, origin, normal, sp, l0, v_aero, tyre: TyreContact):
+        """(x_dot, contacts, t_drive): the ABA with the wrenches above (deltadot = deltaddot = 0)."""
+        tau, W_be, W_he, W_we, contacts, t_drive = self.wrenches(
+            x, u[0], u[1], origin, normal, sp, l0, v_aero, tyre)
+        x_dot = aba(self.tree, x, u[1], 0.0, 0.0, tau, W_be, W_he, W_we)
+        return x_dot, contacts, t_drive
+
+    def frictionless(self) -> TyreContact:
+        t = self.tyre
+        return TyreContact(None, t.radial_stiffness, t.radial_damping, t.unloaded_radius,
+                           t.rolling_radius)
+
+    def accelerations_function(self, friction: bool) -> ca.Function:
+        """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4))."""
+        x, u = ca.SX.sym("x", N_STATES), ca.SX.sym("u", 2)
+        o, n = ca.SX.sym("o", 3), ca.SX.sym("n", 3)
+        p, l0, v_aero = ca.SX.sym("p", len(PARAMETER_FIELDS)), ca.SX.sym("l0", 4), ca.SX.sym("v_aero")
+        tyre = self.tyre if friction else self.frictionless()
+        x_dot, contacts, _ = self.xdot(x, u, o, n, _setup(p), l0, v_aero, tyre)
+        return ca.Function("accelerations", [x, u, o, n, p, l0, v_aero],
+                           [x_dot, ca.vertcat(*[c.fz for c in contacts])],
+                           ["x", "u", "o", "n", "p", "l0", "v_aero"], ["x_dot", "Fz"])
+
+    def design_preload(self) -> tuple[np.ndarray, np.ndarray]:
+        """Spring free lengths l0 (4) putting the car at rest at z = 0 on a flat road, and that
+        static state (24; chassis height, pitch and roll solved, everything else zero).
+
+        Newton on (height, pitch, roll, l0) for zero vz_dot, wx_dot, wy_dot, zddot at rest with
+        frictionless tyres (the other accelerations vanish by symmetry of the loads: all forces
+        are vertical).
+        """
+        F = self.accelerations_function(friction=False)
+        p0 = self.setup_values()
+        unknown = ca.SX.sym("y", 7)
+        x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(18))
+        x_dot, _ = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), p0, unknown[3:7], 0.0)
+        newton = ca.rootfinder("preload", "newton", {"x": unknown, "g": x_dot[list(STATIC_ROWS)]},
+                               _NEWTON)
+        h0 = self.tyre.unloaded_radius - 0.25 * self.car.mass * 9.81 / self.tyre.radial_stiffness
+        guess_l0 = []
+        m_u = self.car.wheel_mass + self.tree.knuckle_mass
+        corner = np.array([self.car.b, self.car.b, self.car.a, self.car.a]) / self.car.wheelbase
+        for k, j in enumerate(self.tree.joints):
+            l_k = float(j.spring_length(0.0, 0.0))
+            l_z = float(j.spring_length.derivative(1, 0, 0.0, 0.0))
+            load = 0.5 * corner[k] * self.car.mass * 9.81 - m_u * 9.81
+            guess_l0.append(l_k - load / l_z / self.spring_rate[k])
+        y0 = np.r_[h0 - self.tree.hub_positions()[0, 2], 0.0, 0.0, guess_l0]
+        y = np.asarray(newton(y0, [])).ravel()
+        x_static = np.zeros(N_STATES)
+        x_static[[2, I_PITCH, I_ROLL]] = y[:3]
+        return y[3:], x_static
+
+    def setup_values(self) -> np.ndarray:
+        return np.array([getattr(self.car, f) for f in PARAMETER_FIELDS], dtype=float)
+
+    def static_solver(self, l0: np.ndarray, x_design: np.ndarray):
+        """v -> static state (24) on a flat road at rest but with the downforce of speed v."""
+        F = self.accelerations_function(friction=False)
+        unknown, v = ca.SX.sym("y", 7), ca.SX.sym("v")
+        x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(6),
+                       unknown[3:7], ca.SX.zeros(8))
+        x_dot, _ = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(),
+                     l0, v)
+        newton = ca.rootfinder("static", "newton",
+                               {"x": unknown, "p": v, "g": x_dot[list(STATIC_ROWS)]}, _NEWTON)
+        y0 = np.r_[x_design[[2, I_PITCH, I_ROLL]], np.zeros(4)]
+
+        def solve(speed: float) -> np.ndarray:
+            y = np.asarray(newton(y0, speed)).ravel()
+            out = np.zeros(N_STATES)
+            out[[2, I_PITCH, I_ROLL]] = y[:3]
+            out[I_Z:I_Z + 4] = y[3:]
+            return out
+
+        return solve
+
+
+def _setup(p) -> dict:
+    return {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
+
+
+def euler_zyx(R: np.ndarray) -> np.ndarray:
+    """(yaw, pitch, roll) of R = Rz Ry Rx (pitch within +-pi/2)."""
+    return np.array([np.arctan2(R[1, 0], R[0, 0]), -np.arcsin(np.clip(R[2, 0], -1.0, 1.0)),
+                     np.arctan2(R[2, 1], R[2, 2])])
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def place_chassis(R_gs, o, yaw_s, omega_s, n, xi, vx, vy, r, static) -> np.ndarray:
+    """Chassis states (12: d_gb, Phi_gb, V_gb) of a car at (n, xi) on the road frame (R_gs, o)
+    moving with (vx, vy, r) in the car frame {C} = {S} rotated by xi about z_s.
+
+    `static` is a static state of `MultibodyVehicle.static_solver` (height, pitch and roll of {B}
+    over a flat road): {B} sits at o + n y_s + height z_s with R_gb = R_gs Rz(xi) R_static. The
+    yaw is unwrapped to lie within pi of yaw_s + xi (yaw_s: the frame's unwrapped yaw). The
+    angular velocity is the double-track's: in {C}, s_dot (omega_S rotated by xi) in x, y and r
+    about z, with s_dot = (vx cos xi - vy sin xi) / (1 - n omega_z); the CoM has no normal speed.
+    """
+    R_rel = np.asarray(_rot_static(static))
+    R_gb = R_gs @ _rz(xi) @ R_rel
+    d_gb = o + n * R_gs[:, 1] + static[2] * R_gs[:, 2]
+    phi = euler_zyx(R_gb)
+    target = yaw_s + xi
+    phi[0] += 2 * np.pi * np.round((target - phi[0]) / (2 * np.pi))
+    c, s = np.cos(xi), np.sin(xi)
+    s_dot = (vx * c - vy * s) / (1 - n * omega_s[2])
+    w_c = np.array([s_dot * (c * omega_s[0] + s * omega_s[1]),
+                    s_dot * (-s * omega_s[0] + c * omega_s[1]), r])
+    return np.concatenate([d_gb, phi, R_rel.T @ np.array([vx, vy, 0.0]), R_rel.T @ w_c])
+
+
+def _rot_static(static) -> np.ndarray:
+    p, r = static[I_PITCH], static[I_ROLL]
+    cp, sp_, cr, sr = np.cos(p), np.sin(p), np.cos(r), np.sin(r)
+    Ry = np.array([[cp, 0.0, sp_], [0.0, 1.0, 0.0], [-sp_, 0.0, cp]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return Ry @ Rx
+
+
+def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
+    """The ABA model of `car` with the double-wishbone `suspension` (see the module docstring)."""
+    mv = MultibodyVehicle.from_setup(car, suspension)
+    l0, x_design = mv.design_preload()
+    static = mv.static_solver(l0, x_design)
+
+    x, z = ca.SX.sym("x", N_STATES), ca.SX.sym("z", 0)
+    u, road = ca.SX.sym("u", 2), ca.SX.sym("road", ROAD_SIZE)
+    p = ca.SX.sym("p", len(PARAMETER_FIELDS))
+    sp = _setup(p)
+    _, origin, R_road = unpack_frame(road[6:6 + FRAME_SIZE])
+    x_dot, contacts, t_drive = mv.xdot(x, u, origin, R_road[:, 2], sp, ca.DM(l0), x[I_VX], mv.tyre)
+    alg = ca.SX(0, 1)
+    args, names = [x, z, u, road, p], ["x", "z", "u", "road", "p"]
+    dynamics = ca.Function("dynamics", args, [x_dot, alg], names, ["xdot", "alg"])
+
+    omega = x[I_OMEGA:I_OMEGA + 4]
+    power = t_drive * 0.5 * (omega[2] + omega[3])
+    fz_penalty = ca.vertcat(*[c.fz_penalty for c in contacts])
+    path = ca.Function("path", args, [ca.vertcat(power / sp["max_power"], fz_penalty / 1000.0)],
+                       names, ["g"])
+
+    V = x[6:12]
+    accel = x_dot[6:9] + ca.cross(V[3:6], V[0:3])  # of the chassis CoM, in {B}
+    fz = ca.vertcat(*[c.fz for c in contacts])
+    extra = ca.vertcat(
+        accel[0], accel[1], *[c.fx for c in contacts], *[c.fy for c in contacts],
+        *[c.slip_ratio for c in contacts], *[c.slip_angle for c in contacts], power,
+        *[c.camber for c in contacts], *[c.deflection for c in contacts], accel[2],
+    )
+    outputs = ca.Function("outputs", args, [ca.sqrt(V[0]**2 + V[1]**2), V[0], V[1], V[5], fz, extra],
+                          names, ["speed", "vx", "vy", "yaw_rate", "Fz", "extra"])
+
+    frame = ca.SX.sym("frame", FRAME_SIZE)
+    _, o_k, R_k = unpack_frame(frame)
+    rel = R_k.T @ (x[0:3] - o_k)
+    track_position = ca.Function("track_position", [x, frame], [rel[0], rel[1]], ["x", "frame"],
+                                 ["ds", "n"])
+    x_static = static(0.0)
+    ref = ca.vertcat(
+        o_k + x_static[2] * R_k[:, 2],
+        ca.atan2(R_k[1, 0], R_k[0, 0]), -ca.asin(R_k[2, 0]), ca.atan2(R_k[2, 1], R_k[2, 2]),
+        ca.DM.zeros(6), ca.DM(x_static[I_Z:I_Z + 4]), ca.DM.zeros(8),
+    )
+    reference = ca.Function("reference", [frame], [ref], ["frame"], ["x_ref"])
+
+    v_nom = 20.0
+    state_scale = np.array(
+        [2.0, 2.0, 0.05, 0.2, 0.05, 0.05, v_nom, 1.0, 0.1, 0.2, 0.2, 1.0]
+        + [0.01] * 4 + [0.1] * 4 + [v_nom / car.wheel_radius] * 4
+    )
+    state_lb = np.full(N_STATES, -np.inf)
+    state_ub = np.full(N_STATES, np.inf)
+    state_lb[[I_PITCH, I_ROLL]], state_ub[[I_PITCH, I_ROLL]] = -0.5, 0.5
+    state_lb[I_VX] = 1.0
+    state_lb[I_Z:I_Z + 4], state_ub[I_Z:I_Z + 4] = suspension.travel
+    state_lb[I_OMEGA:I_OMEGA + 4] = 0.0
+    periodic = np.ones(N_STATES, dtype=bool)
+    periodic[[0, 1, 2, I_YAW]] = False
+
+    def start_state(v0: float) -> dict:
+        """Node 0 of an open sector: forward speed v0, no side slip or yaw rate, rolling wheels."""
+        fixed = {I_VX: v0, I_VX + 1: 0.0, I_VX + 5: 0.0}
+        fixed.update({I_OMEGA + k: v0 / car.wheel_radius for k in range(4)})
+        return fixed
+
+    def initial_guess(frames, v, kappa, ax_guess):
+        """Centre-line guess: speed v, yaw rate v kappa, the static suspension travel and tyre
+        deflection under the downforce of v (a Newton solve per node), wheel speeds v / R."""
+        m = len(frames.s)
+        xg = np.zeros((m, N_STATES))
+        for k in range(m):
+            st = static(float(v[k]))
+            xg[k, :12] = place_chassis(frames.rotation[k], frames.origin[k], frames.euler_zyx[k, 0],
+                                       frames.omega[k], 0.0, 0.0, v[k], 0.0, v[k] * kappa[k], st)
+            xg[k, I_Z:I_Z + 4] = st[I_Z:I_Z + 4]
+        xg[:, I_OMEGA:I_OMEGA + 4] = (v / car.wheel_radius)[:, None]
+        ug = np.column_stack([car.mass * ax_guess * car.wheel_radius,
+                              car.steering_ratio * car.wheelbase * kappa])
+        return xg, np.zeros((m, 0)), ug
+
+    return VehicleModel(
+        name="aba",
+        state_names=STATE_NAMES, state_units=STATE_UNITS, state_scale=state_scale,
+        state_lb=state_lb, state_ub=state_ub,
+        control_names=CONTROLS, control_units=CONTROL_UNITS,
+        control_scale=np.array([max(car.max_drive_torque, car.max_brake_torque) / 2, car.max_steer / 2]),
+        control_lb=np.array([-car.max_brake_torque, -car.max_steer]),
+        control_ub=np.array([car.max_drive_torque, car.max_steer]),
+        alg_names=(), alg_scale=np.zeros(0),
+        param_names=PARAMETER_FIELDS, param_values=mv.setup_values(),
+        dynamics=dynamics, path=path,
+        path_lb=np.array([-np.inf, 0.0, 0.0, 0.0, 0.0]),
+        path_ub=np.array([1.0, np.inf, np.inf, np.inf, np.inf]),
+        track_position=track_position, reference=reference, outputs=outputs,
+        output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
+        periodic=periodic, start_state=start_state, initial_guess=initial_guess,
+    )
