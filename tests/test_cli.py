@@ -1,0 +1,149 @@
+"""End to end through the command line: solve, validate, schema, summary, track import, bad input."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import pytest
+from typer.testing import CliRunner
+
+from mltp.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared"
+DEMO = ROOT / "configs" / "demo.yaml"
+runner = CliRunner()
+
+
+def invoke(*args):
+    result = runner.invoke(app, [str(a) for a in args])
+    assert "Traceback" not in result.output
+    return result
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solve") / "short.h5"
+    result = invoke("solve", DEMO, "--nodes", 60, "--out", out, "--quiet")
+    return result, out
+
+
+def test_solve_short_sector_exit_0_and_contract(solved):
+    result, out = solved
+    assert result.exit_code == 0, result.output
+    checker = SHARED / "tools" / "check_h5_contract.py"
+    if checker.is_file():
+        proc = subprocess.run([sys.executable, str(checker), str(out), "dt"], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    with h5py.File(out) as f:
+        g = f["dt"]
+        assert g.attrs["status"] == "converged"
+        assert g.attrs["nodes"] == 61
+        assert g["tyres/Fz"].shape == (61, 4)
+        assert list(g["states"].attrs["names"])[:4] == ["s", "n", "xi", "vx"]
+        assert "car:" in f.attrs["config_yaml"] and "centerline:" in f.attrs["config_yaml"]
+        assert abs(g["vx"][0] - 15.0) < 1e-9  # the start speed of the config
+    assert not list(out.parent.glob("*.tmp.h5")), "temporary file left behind"
+
+
+def test_summary_csv_and_markdown(solved, tmp_path):
+    _, out = solved
+    csv_file = tmp_path / "s.csv"
+    result = invoke("summary", out, "--csv", csv_file, "--markdown")
+    assert result.exit_code == 0
+    assert "| dt |" in result.output or "dt" in result.output
+    lines = csv_file.read_text().splitlines()
+    assert lines[0].startswith("file,track,model,status,lap_time_s")
+    assert ",dt,converged," in lines[1]
+
+
+def test_solve_json_output(tmp_path):
+    out = tmp_path / "j.h5"
+    result = invoke("solve", DEMO, "--nodes", 40, "--out", out, "--json")
+    assert result.exit_code == 0, result.output
+    payload = json.loads(result.output)
+    assert payload["models"][0]["status"] == "converged"
+    assert payload["models"][0]["nodes"] == 41
+
+
+def test_not_converged_exit_1_result_written(tmp_path):
+    out = tmp_path / "nc.h5"
+    result = invoke("solve", DEMO, "--nodes", 40, "--out", out, "--quiet", "--set", "solver.max_iter=3")
+    assert result.exit_code == 1
+    with h5py.File(out) as f:
+        assert f["dt"].attrs["status"] == "Maximum_Iterations_Exceeded"
+
+
+def test_warm_start_from_file_converges_fast(solved, tmp_path):
+    _, source = solved
+    out = tmp_path / "w.h5"
+    result = invoke("solve", DEMO, "--nodes", 60, "--out", out, "--quiet", "--warm-start", source)
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f, h5py.File(source) as g:
+        assert f["dt"].attrs["warm_started_from"].endswith(":/dt")
+        assert f["dt"].attrs["iterations"] < g["dt"].attrs["iterations"]
+        assert abs(f["dt"].attrs["lap_time_s"] - g["dt"].attrs["lap_time_s"]) < 1e-5
+
+
+@pytest.mark.parametrize("override, key", [
+    ("car.brakes.balance=1.4", "car.brakes.balance"),
+    ("car.chassis.mass_kg=-3", "car.chassis.mass_kg"),
+    ("mesh.nodez=10", "mesh.nodez"),
+    ("nonsense", "nonsense"),
+])
+def test_bad_override_exit_2_nothing_written(tmp_path, override, key):
+    out = tmp_path / "bad.h5"
+    result = invoke("solve", DEMO, "--out", out, "--set", override)
+    assert result.exit_code == 2
+    assert key in result.output
+    assert not out.exists()
+
+
+def test_validate_reports_file_key_and_line(tmp_path):
+    car = (ROOT / "cars" / "fsae.yaml").read_text().replace("balance: 0.60", "balance: 1.60")
+    (tmp_path / "car.yaml").write_text(car)
+    cfg = DEMO.read_text().replace("../cars/fsae.yaml", str(tmp_path / "car.yaml"))
+    cfg = cfg.replace("../tracks/short.yaml", str(ROOT / "tracks" / "short.yaml"))
+    (tmp_path / "run.yaml").write_text(cfg)
+    result = invoke("validate", tmp_path / "run.yaml")
+    assert result.exit_code == 2
+    line = 1 + car.splitlines().index("  balance: 1.60")
+    assert f"car.yaml:{line}" in result.output and "brakes.balance" in result.output
+
+
+def test_validate_good_and_missing_file(tmp_path):
+    assert invoke("validate", DEMO).exit_code == 0
+    result = invoke("validate", tmp_path / "missing.yaml")
+    assert result.exit_code == 2
+    assert "missing.yaml" in result.output
+
+
+def test_schema_kinds(tmp_path):
+    result = invoke("schema", "car")
+    assert result.exit_code == 0
+    assert json.loads(result.output)["additionalProperties"] is False
+    assert invoke("schema", "wheel").exit_code == 2
+    invoke("schema", "run", "-o", tmp_path / "run.json")
+    assert "properties" in json.loads((tmp_path / "run.json").read_text())
+
+
+@pytest.mark.skipif(not (SHARED / "data" / "tracks").is_dir(), reason="../shared/data/tracks is absent")
+def test_track_import_bounds3d_sector_then_validate(tmp_path):
+    out = tmp_path / "panorama.yaml"
+    src = SHARED / "data" / "tracks" / "tumrt-3d" / "mount_panorama_bounds_3d.csv"
+    result = invoke("track", "import", src, "--format", "bounds3d", "--from", 2000, "--to", 2400, "-o", out)
+    assert result.exit_code == 0, result.output
+    assert "open" in result.output
+    cfg = DEMO.read_text().replace("../tracks/short.yaml", str(out)).replace("../cars/fsae.yaml",
+                                                                             str(ROOT / "cars" / "fsae.yaml"))
+    (tmp_path / "run.yaml").write_text(cfg)
+    assert invoke("validate", tmp_path / "run.yaml").exit_code == 0
+
+
+def test_track_import_bad_format_exit_2(tmp_path):
+    result = invoke("track", "import", DEMO, "--format", "kml", "-o", tmp_path / "x.yaml")
+    assert result.exit_code == 2
+    assert not (tmp_path / "x.yaml").exists()
