@@ -22,6 +22,8 @@ def collocation_arc_lengths(s: np.ndarray, col: Collocation) -> np.ndarray:
 
 
 def _interp_columns(s_new: np.ndarray, s_old: np.ndarray, values: np.ndarray) -> np.ndarray:
+    if values.shape[1] == 0:  # a model without algebraic variables
+        return np.zeros((len(s_new), 0))
     order = np.argsort(s_old, kind="stable")
     s_sorted, v_sorted = s_old[order], values[order]
     return np.column_stack([np.interp(s_new, s_sorted, v_sorted[:, i]) for i in range(values.shape[1])])

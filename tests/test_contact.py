@@ -1,0 +1,80 @@
+"""Tyre contact of the multibody model: frame {N}, penalty load, camber, slips, conservativeness."""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+from scipy.linalg import expm
+
+from mltp.spatial import SE3, Rx, Rz
+from mltp.vehicle.contact import FZ_EPS, TyreContact, tyre_contact
+from mltp.vehicle.params import MagicFormula
+from mltp.vehicle.tyre import magic_formula
+
+MF = MagicFormula(Fz0=700.0, pCx1=1.6, pDx1=1.65, pDx2=-0.1, pDx3=2.0, pEx1=0.3, pKx1=18.0, pKx3=-0.2,
+                  pCy1=1.45, pDy1=1.6, pDy2=-0.12, pDy3=3.0, pEy1=-0.2, pKy1=24.0, pKy2=1.8, pVy3=0.25,
+                  rBx1=12.0, rBx2=10.0, rCx1=1.05, rBy1=10.0, rBy2=8.0, rCy1=1.05)
+TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius=0.235, rolling_radius=0.228)
+
+
+def evaluate(t, R, c, V_h, omega, origin=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0)):
+    out = tyre_contact(t, SE3(ca.DM(R), ca.DM(c)), ca.DM(V_h), omega, ca.DM(origin), ca.DM(normal))
+    return {k: np.asarray(ca.DM(getattr(out, k))).ravel() for k in out.__dataclass_fields__}
+
+
+def test_upright_wheel_load_and_pure_rolling():
+    h = 0.228
+    out = evaluate(TYRE, np.eye(3), [1.0, 2.0, h], [15.0, 0, 0, 0, 0, 0], 15.0 / 0.228)
+    d = 0.235 - h
+    assert np.isclose(out["deflection"][0], d)
+    assert np.isclose(out["fz"][0], 0.5 * (1e5 * d + np.hypot(1e5 * d, FZ_EPS)))
+    assert np.allclose([out["slip_ratio"][0], out["slip_angle"][0], out["camber"][0]], 0.0, atol=1e-12)
+    f, m = out["W_h"][:3], out["W_h"][3:]
+    assert np.allclose(f, [out["fx"][0], out["fy"][0], out["fz"][0]])
+    assert np.allclose(m, np.cross([0.0, 0.0, -h], f))  # applied on the road below the centre
+    # a tilted, unnormalised road normal gives the same result as the normalised one
+    n = np.array([0.1, -0.2, 1.0])
+    a = evaluate(TYRE, np.eye(3), [0.0, 0.0, h], [15.0, 1.0, 0, 0, 0, 0], 60.0, normal=n)
+    b = evaluate(TYRE, np.eye(3), [0.0, 0.0, h], [15.0, 1.0, 0, 0, 0, 0], 60.0, normal=n / np.linalg.norm(n))
+    assert np.allclose(a["W_h"], b["W_h"])
+
+
+def test_slips_camber_and_the_magic_formula():
+    """Spin axis tilted so the top leans left: gamma > 0 (ISO); slips from the hub velocity."""
+    g = 0.05
+    R = np.asarray(ca.DM(Rz(0.1) @ Rx(-g)))  # steered 0.1 rad, top leaning to +y
+    out = evaluate(TYRE, R, [0.0, 0.0, 0.225], [14.0, -0.7, 0.0, 0.0, 0.0, 0.0], 64.0)
+    assert np.isclose(out["camber"][0], g, atol=1e-12)
+    kappa, alpha = (64.0 * 0.228 - 14.0) / 14.0, np.arctan(0.7 * np.cos(g) / 14.0)  # y_h is tilted
+    assert np.isclose(out["slip_ratio"][0], kappa, rtol=1e-9)
+    assert np.isclose(out["slip_angle"][0], alpha, rtol=1e-9)
+    fx, fy = (float(v) for v in magic_formula(MF, out["fz"][0], kappa, alpha, g))
+    assert np.isclose(out["fx"][0], fx) and np.isclose(out["fy"][0], fy)
+    assert np.isclose(out["deflection"][0], 0.235 * np.cos(g) - 0.225)
+
+
+def test_normal_force_is_conservative():
+    """Frictionless, undamped: the wrench's power on any knuckle twist equals -dV/dt with
+    V(d) the potential of the smoothed penalty (the load acts through the section's lowest point)."""
+    t = TyreContact(None, 1e5, 0.0, 0.235, 0.228)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        th, c = rng.normal(scale=0.1, size=3), np.r_[rng.normal(size=2), 0.23]
+        V = rng.normal(size=6)
+        R = np.asarray(ca.DM(Rz(th[0]) @ Rx(th[1])))
+        W = evaluate(t, R, c, V, 0.0)["W_h"]
+        eps = 1e-6
+
+        def deflection(step):  # pose moved along the body twist: g exp(step V)
+            g = np.eye(4)
+            g[:3, :3], g[:3, 3] = R, c
+            g = g @ expm(step * hat_se3_np(V))
+            return evaluate(t, g[:3, :3], g[:3, 3], V, 0.0)["deflection"][0]
+
+        fz = evaluate(t, R, c, V, 0.0)["fz"][0]
+        assert np.isclose(W @ V, -fz * (deflection(eps) - deflection(-eps)) / (2 * eps), rtol=1e-6)
+
+
+def hat_se3_np(V):
+    v, w = V[:3], V[3:]
+    return np.array([[0.0, -w[2], w[1], v[0]], [w[2], 0.0, -w[0], v[1]], [-w[1], w[0], 0.0, v[2]],
+                     [0.0, 0.0, 0.0, 0.0]])

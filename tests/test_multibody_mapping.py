@@ -1,0 +1,66 @@
+"""Double-track trajectory -> ABA initial trajectory (mltp.ocp.model_mapping)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mltp.config import build_car, read_car_file
+from mltp.config.build import build_suspension
+from mltp.ocp.collocation import collocation
+from mltp.ocp.model_mapping import dt_to_aba
+from mltp.ocp.transcription import Trajectory, frame_matrix
+from mltp.track.frames import TrackFrames
+from mltp.vehicle import double_track
+from mltp.vehicle.multibody_model import I_OMEGA, I_VX, I_Z, build
+
+CAR_FILE = Path(__file__).resolve().parents[1] / "cars" / "fsae.yaml"
+
+
+def arc_frames(n=8, radius=20.0) -> TrackFrames:
+    """A flat left-hand arc through more than pi, so the yaw crosses +-pi."""
+    s = np.linspace(0.0, 1.2 * np.pi * radius, n + 1)
+    yaw = s / radius + 0.5 * np.pi
+    origin = np.column_stack([radius * np.cos(yaw - 0.5 * np.pi), radius * np.sin(yaw - 0.5 * np.pi), 0 * s])
+    c, sn = np.cos(yaw), np.sin(yaw)
+    R = np.array([[[ci, -si, 0.0], [si, ci, 0.0], [0.0, 0.0, 1.0]] for ci, si in zip(c, sn)])
+    omega = np.column_stack([0 * s, 0 * s, np.full(n + 1, 1.0 / radius)])
+    return TrackFrames("arc", False, s[-1], s, origin, R, np.column_stack([yaw, 0 * s, 0 * s]), omega,
+                       np.full(n + 1, 4.0), np.full(n + 1, 4.0))
+
+
+def test_dt_to_aba_places_the_car_on_the_ribbon():
+    cf = read_car_file(CAR_FILE)
+    car = build_car(cf)
+    dt, aba = double_track.build(car), build(car, build_suspension(cf))
+    fr = arc_frames()
+    m = len(fr.s)
+    rng = np.random.default_rng(1)
+    xd = np.zeros((m, dt.nx))
+    xd[:, 0] = fr.s
+    xd[:, 1] = rng.uniform(-1.0, 1.0, m)  # n
+    xd[:, 2] = rng.uniform(-0.1, 0.1, m)  # xi
+    xd[:, 3] = rng.uniform(12.0, 18.0, m)  # vx
+    xd[:, 4] = rng.uniform(-0.3, 0.3, m)  # vy
+    xd[:, 5] = xd[:, 3] / 20.0  # r
+    xd[:, 6:10] = xd[:, 3:4] / car.wheel_radius + rng.uniform(-1, 1, (m, 4))
+    col = collocation("radau", 3)
+    u = rng.normal(size=(m - 1, 2))
+    h = rng.uniform(0.1, 0.2, m - 1)
+    dt_traj = Trajectory(x=xd, xc=np.zeros((m - 1, 3, dt.nx)), zc=np.zeros((m - 1, 3, 2)),
+                         zn=np.zeros((m, 2)), u=u, h=h)
+    traj = dt_to_aba(dt_traj, fr, dt, aba, car, col)
+    frames = frame_matrix(fr)
+    for k in range(m):
+        ds, n = (float(v) for v in aba.track_position(traj.x[k], frames[k]))
+        assert abs(ds) < 1e-12 and np.isclose(n, xd[k, 1])
+    assert np.allclose(traj.x[:, 3], fr.euler_zyx[:, 0] + xd[:, 2], atol=1e-3)  # yaw unwrapped
+    # body-frame twist: forward speed and yaw rate to within the static pitch
+    assert np.allclose(traj.x[:, I_VX], xd[:, 3], rtol=1e-5)
+    assert np.allclose(traj.x[:, I_VX + 1], xd[:, 4], atol=1e-4)
+    assert np.allclose(traj.x[:, 11], xd[:, 5], rtol=1e-3)
+    assert np.allclose(traj.x[:, I_OMEGA:], xd[:, 6:10])
+    assert np.all(traj.x[:, I_Z:I_Z + 4] > 0.001)  # static travel under the downforce
+    assert np.allclose(traj.xc[:, -1], traj.x[1:])  # Radau: the last point is the next node
+    assert np.array_equal(traj.u, u) and np.array_equal(traj.h, h)
+    assert traj.zc.shape == (m - 1, 3, 0) and traj.zn.shape == (m, 0)
