@@ -22,7 +22,7 @@ from mltp.track.ribbon import TrackError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
                   help="Minimum-lap-time planning of race cars on 3D tracks.")
-track_app = typer.Typer(no_args_is_help=True, help="Track files: import public data.")
+track_app = typer.Typer(no_args_is_help=True, help="Track files: import public data, show a track.")
 app.add_typer(track_app, name="track")
 out = Console()
 err = Console(stderr=True)
@@ -181,6 +181,74 @@ def summary(files: list[Path] = typer.Argument(..., help="result files"),
         sys.stdout.write("\n".join(lines) + "\n")
     else:
         out.print(_summary_table(rows))
+
+
+def _existing(paths: list[Path]) -> None:
+    for f in paths:
+        if not f.exists():
+            _fail_input(InputError([Problem(source=str(f), key="", expected="an existing mltp result file")]))
+
+
+@app.command()
+def plot(
+    file: Path = typer.Argument(..., help="result file"),
+    compare: list[Path] = typer.Option([], "--compare", help="further result files to overlay"),
+    out_dir: Path = typer.Option(Path("figures"), "-o", "--out-dir", help="folder for the PNG figures"),
+    zoom: Optional[str] = typer.Option(None, "--zoom", help="distance range S0:S1 [m] of the zoomed map"),
+) -> None:
+    """PNG figures: racing line, velocities and yaw rate, inputs, tyre loads, g-g diagram, friction use."""
+    from mltp.results.plots import plot_result
+
+    files = [file, *compare]
+    _existing(files)
+    window = None
+    if zoom is not None:
+        try:
+            window = tuple(float(v) for v in zoom.split(":"))
+            assert len(window) == 2 and window[0] < window[1]
+        except (ValueError, AssertionError):
+            _fail_input(InputError([Problem(source="--zoom", key="", value=zoom, expected="S0:S1 with S0 < S1 [m]")]))
+    try:
+        written = plot_result(files, out_dir, zoom=window)
+    except (OSError, KeyError) as e:
+        _fail_input(InputError([Problem(source=str(file), key="", expected=f"an mltp result file ({e})")]))
+    for path in written:
+        out.print(str(path))
+
+
+@app.command()
+def report(
+    inputs: list[Path] = typer.Argument(..., help="result files, or a sweep folder"),
+    output: Path = typer.Option(Path("report.html"), "-o", "--output", help="HTML file to write"),
+) -> None:
+    """One self-contained HTML page: summary table, solver statistics and the figures."""
+    from mltp.results.report import write_report
+
+    _existing(inputs)
+    try:
+        path = write_report(inputs, output)
+    except (OSError, KeyError, FileNotFoundError) as e:
+        _fail_input(InputError([Problem(source=", ".join(map(str, inputs)), key="", expected=f"mltp results ({e})")]))
+    out.print(str(path))
+
+
+@track_app.command("show")
+def track_show(
+    track: Path = typer.Argument(..., help="track YAML"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="PNG to write (default TRACK.png)"),
+    nodes: Optional[int] = typer.Option(None, "--nodes", help="mesh intervals to mark"),
+) -> None:
+    """Plan view with widths, elevation, slope and banking against distance, and the node placement."""
+    from mltp.results.trackplots import plot_track
+
+    try:
+        from mltp.config import load_track
+
+        load_track(track)
+        path = plot_track(track, output or track.with_suffix(".png"), nodes=nodes)
+    except InputError as e:
+        _fail_input(e)
+    out.print(str(path))
 
 
 @track_app.command("import")
