@@ -112,32 +112,69 @@ class Transcription:
         )
 
 
-def _interval_function(model: VehicleModel, col: Collocation, h_scale: float) -> ca.Function:
-    nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
+def _point_function(model: VehicleModel, h_scale: float) -> ca.Function:
+    """The nonlinear part of the residuals at one collocation point: (-h f / (S h_ref), alg / alg_scale).
+
+    The collocation residual at point j is (p_k'(tau_j) - h f(x_j, z_j, u, road_j)) / (S h_ref); its
+    polynomial part is linear in the states (see `_linear_function`), so all second derivatives of
+    an interval live in this small function of (x_j, z_j, u_k, h_k).
+    """
+    nx, nz, nu = model.nx, model.nz, model.nu
+    S = ca.DM(model.state_scale)
+    xt, zt, ut, ht = ca.SX.sym("x", nx), ca.SX.sym("z", nz), ca.SX.sym("u", nu), ca.SX.sym("h")
+    road, ref = ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("ref", nx)
+    p = ca.SX.sym("p", len(model.param_names))
+    f, alg = model.dynamics(ref + S * xt, zt * ca.DM(model.alg_scale), ut * ca.DM(model.control_scale), road, p)
+    res = ca.vertcat(-(ht * h_scale) * f / (S * h_scale), alg / ca.DM(model.alg_scale))
+    return ca.Function("point", [xt, zt, ut, ht, road, ref, p], [res])
+
+
+def _interval_symbols(model: VehicleModel, col: Collocation):
+    nx, d = model.nx, col.degree
     dc = d - 1 if col.ends_at_one else d
     S = ca.DM(model.state_scale)
-    xt0, xt1 = ca.SX.sym("x0", nx), ca.SX.sym("x1", nx)
-    xtc = ca.SX.sym("xc", nx, dc)
-    zt = ca.SX.sym("z", nz, d)
-    ut, ht = ca.SX.sym("u", nu), ca.SX.sym("h")
-    roads = ca.SX.sym("road", ROAD_SIZE, d)
+    xt0, xt1, xtc = ca.SX.sym("x0", nx), ca.SX.sym("x1", nx), ca.SX.sym("xc", nx, dc)
     ref0, ref1 = ca.SX.sym("ref0", nx), ca.SX.sym("ref1", nx)
-    p = ca.SX.sym("p", len(model.param_names))
-    u = ut * ca.DM(model.control_scale)
-    h = ht * h_scale
     pts = [ref0 + S * xt0] + [ref0 + S * xtc[:, j] for j in range(dc)]
     if col.ends_at_one:
         pts.append(ref1 + S * xt1)
+    return xt0, xtc, xt1, ref0, ref1, pts
+
+
+def _linear_function(model: VehicleModel, col: Collocation, h_scale: float) -> ca.Function:
+    """The linear part of an interval's residuals: p_k'(tau_j) / (S h_ref), zeros for the algebraic
+    rows, and (Legendre only) the continuity x_{k+1} - p_k(1)."""
+    nz, d = model.nz, col.degree
+    S = ca.DM(model.state_scale)
+    xt0, xtc, xt1, ref0, ref1, pts = _interval_symbols(model, col)
     res = []
     for j in range(1, d + 1):
-        xp = sum(col.C[r, j] * pts[r] for r in range(d + 1))
-        f, alg = model.dynamics(pts[j], zt[:, j - 1] * ca.DM(model.alg_scale), u, roads[:, j - 1], p)
-        res.append((xp - h * f) / (S * h_scale))
-        res.append(alg / ca.DM(model.alg_scale))
+        res.append(sum(col.C[r, j] * pts[r] for r in range(d + 1)) / (S * h_scale))
+        res.append(ca.DM.zeros(nz))
     if not col.ends_at_one:
-        x_end = sum(col.D[r] * pts[r] for r in range(d + 1))
-        res.append((ref1 + S * xt1 - x_end) / S)
-    return ca.Function("interval", [xt0, xtc, xt1, zt, ut, ht, roads, ref0, ref1, p], [ca.vertcat(*res)])
+        res.append((ref1 + S * xt1 - sum(col.D[r] * pts[r] for r in range(d + 1))) / S)
+    return ca.Function("linear", [xt0, xtc, xt1, ref0, ref1], [ca.vertcat(*res)])
+
+
+def _interval_function(model: VehicleModel, col: Collocation, h_scale: float) -> ca.Function:
+    """All residuals of interval k: the collocation equations (eq. 29) and DAE residuals at its points."""
+    nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
+    dc = d - 1 if col.ends_at_one else d
+    point = _point_function(model, h_scale)
+    linear = _linear_function(model, col, h_scale)
+    xt0, xtc, xt1 = ca.SX.sym("x0", nx), ca.SX.sym("xc", nx, dc), ca.SX.sym("x1", nx)
+    zt, ut, ht = ca.SX.sym("z", nz, d), ca.SX.sym("u", nu), ca.SX.sym("h")
+    roads = ca.SX.sym("road", ROAD_SIZE, d)
+    ref0, ref1 = ca.SX.sym("ref0", nx), ca.SX.sym("ref1", nx)
+    p = ca.SX.sym("p", len(model.param_names))
+    res = linear(xt0, xtc, xt1, ref0, ref1)
+    parts = []
+    for j in range(d):
+        last = col.ends_at_one and j == d - 1
+        parts.append(point(xt1 if last else xtc[:, j], zt[:, j], ut, ht, roads[:, j], ref1 if last else ref0, p))
+    if not col.ends_at_one:
+        parts.append(ca.DM.zeros(nx))
+    return ca.Function("interval", [xt0, xtc, xt1, zt, ut, ht, roads, ref0, ref1, p], [res + ca.vertcat(*parts)])
 
 
 def _node_function(model: VehicleModel) -> ca.Function:
@@ -203,11 +240,10 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     nd_data = [ca.DM(roads_n), ca.DM(frame_mat), ca.DM(x_ref.T)]
     U_node = ca.horzcat(U, U[:, -1])
     res_node = G.map(N + 1)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
-    blocks = _block_structure(slices, F, int_data, G, nd_data, nx, nz, nu, N, d, dc)
+    blocks, linear_jac = _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N)
 
     g_parts = [ca.vec(res_int), ca.vec(res_node)]
     n_block_rows = res_int.numel() + res_node.numel()
-    linear_jac = (np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros(0))
     n_int = res_int.shape[0]
     lbg = [np.zeros(n_int * N)]
     ubg = [np.zeros(n_int * N)]
@@ -229,7 +265,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
         g_parts.append(gap)
         jac = ca.Function("periodic_jac", [w], [ca.jacobian(gap, w)])(np.zeros(start_i)).sparse()
         jac = jac.tocoo()
-        linear_jac = (jac.row + n_block_rows, jac.col, jac.data)
+        linear_jac = tuple(np.concatenate([a, b]) for a, b in zip(linear_jac, (jac.row + n_block_rows, jac.col, jac.data)))
         lbg.append(np.zeros(len(mask)))
         ubg.append(np.zeros(len(mask)))
 
@@ -247,20 +283,49 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
                          h_scale, x_ref, slices, blocks, q, linear_jac)
 
 
-def _block_structure(slices, F, int_data, G, nd_data, nx, nz, nu, N, d, dc):
-    """Which NLP variables and multipliers each interval / node function touches (for the Hessian)."""
+def _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N):
+    """Which NLP variables and constraint rows each nonlinear block touches (for the derivatives),
+    and the constant Jacobian of the linear part of the interval residuals."""
+    nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
+    dc = d - 1 if col.ends_at_one else d
+
     def idx(name, shape):
         return np.arange(slices[name].start, slices[name].stop).reshape(shape, order="F")
     ix, ixc = idx("x", (nx, N + 1)), idx("xc", (nx * dc, N))
     izc, izn = idx("zc", (nz * d, N)), idx("zn", (nz, N + 1))
     iu, ih = idx("u", (nu, N)), idx("h", (1, N))
-    v_int = np.vstack([ix[:, :-1], ixc, ix[:, 1:], izc, iu, ih])
-    n_int = F.size1_out(0)
-    lam_int = np.arange(n_int * N).reshape((n_int, N), order="F")
+    n_int = d * (nx + nz) + (0 if col.ends_at_one else nx)
+
+    # collocation points, column k*d + j
+    k_of, j_of = np.repeat(np.arange(N), d), np.tile(np.arange(d), N)
+    last = col.ends_at_one & (j_of == d - 1)
+    jj = np.minimum(j_of, dc - 1)
+    x_pt = ix[:, k_of + 1].copy()
+    if dc > 0:
+        own = ~last
+        x_pt[:, own] = ixc[jj[own][None, :] * nx + np.arange(nx)[:, None], k_of[own]]
+    z_pt = izc[j_of[None, :] * nz + np.arange(nz)[:, None], k_of]
+    v_pt = np.vstack([x_pt, z_pt, iu[:, k_of], ih[:, k_of]])
+    rows_pt = k_of * n_int + j_of * (nx + nz)
+    lam_pt = rows_pt[None, :] + np.arange(nx + nz)[:, None]
+    ref_pt = np.where(last[:, None], x_ref[k_of + 1], x_ref[k_of]).T
+    point = _point_function(model, h_scale)
+    pt_data = [ca.DM(roads_c), ca.DM(ref_pt)]
+
     v_nd = np.vstack([ix, izn, np.hstack([iu, iu[:, -1:]])])
     n_nd = G.size1_out(0)
     lam_nd = n_int * N + np.arange(n_nd * (N + 1)).reshape((n_nd, N + 1), order="F")
-    return [(F, int_data, v_int, lam_int), (G, nd_data, v_nd, lam_nd)]
+
+    linear = _linear_function(model, col, h_scale)
+    lin_in = [ca.SX.sym(linear.name_in(i), linear.sparsity_in(i)) for i in range(3)]
+    v = ca.vertcat(*[ca.vec(s) for s in lin_in])
+    jac = ca.Function("jl", [v], [ca.jacobian(linear(*lin_in, np.zeros(nx), np.zeros(nx)), v)])(0).sparse().tocoo()
+    v_lin = np.vstack([ix[:, :-1], ixc, ix[:, 1:]])
+    lin_rows = (jac.row[:, None] + n_int * np.arange(N)[None, :]).ravel()
+    lin_cols = v_lin[jac.col, :].ravel()
+    lin_vals = np.repeat(jac.data, N)
+    blocks = [(point, pt_data, v_pt, lam_pt), (G, nd_data, v_nd, lam_nd)]
+    return blocks, (lin_rows, lin_cols, lin_vals)
 
 
 def _rate_penalty_hessian(slices, objective, nu, N, closed):
