@@ -1,13 +1,18 @@
-"""Solve one case: mesh -> double-track (coarse then fine) -> result.
+"""Solve one case: mesh -> double-track -> (multibody warm-started from it) -> result.
 
 The double-track NLP is solved on the configured track-frame mesh from the quasi-steady guess.
 With `solver.continuation: true` a mesh with a quarter of the nodes is solved first and its
 solution, resampled in arc length, starts the fine mesh (primal only). Measured on the shipped
 short sector this needed more fine-mesh iterations than the cold start (387 vs 51), so it is off by
 default. `--warm-start FILE.h5` resamples an earlier solution instead.
+
+`--model aba` solves the double-track first, maps its solution node by node onto the multibody
+model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
+travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,10 +21,13 @@ from typing import Callable
 import numpy as np
 
 from mltp.config import LoadedRun
+from mltp.config.build import build_suspension
 from mltp.config.errors import InputError, Problem
+from mltp.ocp.model_mapping import dt_to_aba
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import RunSettings
-from mltp.ocp.solver import IterationInfo, SolverOutput, solve
+from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
+from mltp.ocp.solver import IterationInfo, Solver, SolverOutput, solve
 from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
 from mltp.ocp.warmstart import cold_trajectory, resample
 from mltp.results.h5io import read_trajectory
@@ -27,13 +35,13 @@ from mltp.results.result import Channel, ModelResult, SolveResult
 from mltp.track.frames import TrackFrames
 from mltp.track.mesh import place_nodes
 from mltp.track.ribbon import Ribbon
-from mltp.vehicle import double_track
+from mltp.vehicle import double_track, multibody_model
 from mltp.vehicle.model import VehicleModel
-from mltp.vehicle.params import CarParams
+from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
 
 COARSE_FACTOR = 4  # continuation: the coarse mesh has N / COARSE_FACTOR intervals
 COARSE_MIN_INTERVALS = 40
-MODELS = ("dt",)
+MODELS = ("dt", "aba")
 
 Progress = Callable[[str, IterationInfo], None]
 
@@ -128,37 +136,149 @@ def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dic
     return ch
 
 
+def setup_vector(car: CarParams) -> np.ndarray:
+    """The NLP parameter vector p of a car (order PARAMETER_FIELDS, as the models expect)."""
+    return np.array([getattr(car, f) for f in PARAMETER_FIELDS], dtype=float)
+
+
 def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info: dict, settings: RunSettings,
-                  source: str) -> ModelResult:
+                  source: str, sensitivities: dict[str, float] | None = None) -> ModelResult:
     return ModelResult(
         model=model.name, status=stage.out.status, lap_time=float(np.sum(stage.traj.h)),
         iterations=stage.out.iterations, solve_wall_s=wall, n_variables=stage.tr.n_variables,
         n_constraints=stage.tr.n_constraints, nodes=stage.tr.N + 1,
         linear_solver=settings.solver.linear_solver, warm_started_from=source,
         channels=node_channels(model, stage, p),
+        sensitivities=dict(sensitivities or {}),
         attrs={"coarse_iterations": info["coarse_iterations"], "coarse_nodes": info["coarse_nodes"],
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
 
 
-def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | None = None,
-               progress: Progress | None = None) -> SolveResult:
-    """Solve the run's case with the requested model; the result holds every model solved."""
-    name = model or run.settings.model
+def _multibody(run: LoadedRun) -> VehicleModel:
+    suspension = build_suspension(run.car_file)
+    if suspension is None:
+        raise InputError([Problem(source=str(run.car_source), key="suspension", value=None,
+                                  expected="a suspension: section (double-wishbone hardpoints, springs, "
+                                           "dampers) for the multibody model")])
+    return multibody_model.build(run.car, suspension)
+
+
+def _check_model(run: LoadedRun, name: str) -> None:
     if name not in MODELS:
         raise InputError([Problem(source=str(run.config_path), key="model", value=name,
                                   expected=f"one of {', '.join(MODELS)} (the multibody model is not "
                                            "available in this version)")])
+
+
+@dataclass(frozen=True)
+class Optimize:
+    """A setup parameter (config path, e.g. car.brakes.balance) made a decision variable in [lo, hi]."""
+
+    key: str
+    lo: float
+    hi: float
+
+
+def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | None = None,
+               progress: Progress | None = None, optimize: Optimize | None = None) -> SolveResult:
+    """Solve the run's case with the requested model; the result holds every model solved."""
+    name = model or run.settings.model
+    _check_model(run, name)
     frames = mesh_frames(run)
     result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=frames)
     dt = double_track.build(run.car)
-    p = dt.param_values
+    p = setup_vector(run.car)
     warm, source = None, ""
     if warm_start is not None:
         warm = read_trajectory(warm_start, "dt")
         source = f"{warm_start}:/dt"
     t0 = time.perf_counter()
+    if optimize is not None:
+        result.models["dt"] = _solve_optimized(run, dt, frames, p, optimize, warm, source, progress)
+        return result
     stage, info = solve_model(dt, run.car, run.ribbon, frames, run.settings, p, warm=warm, progress=progress)
-    result.models["dt"] = _model_result(dt, stage, p, time.perf_counter() - t0, info, run.settings, source)
+    sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, dt.param_names)
+    result.models["dt"] = _model_result(dt, stage, p, time.perf_counter() - t0, info, run.settings, source, sens)
     return result
+
+
+def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p: np.ndarray, opt: Optimize,
+                     warm: tuple | None, source: str, progress: Progress | None) -> ModelResult:
+    """One solve of the NLP extended by the parameter `opt.key` in [opt.lo, opt.hi]."""
+    settings = run.settings
+    t0 = time.perf_counter()
+    tr = _transcribe(model, run.car, frames, settings)
+    ext = parameter_nlp(tr, opt.key, opt.lo, opt.hi, settings.solver.threads, settings.solver.compile)
+    col = collocation(settings.mesh.scheme, settings.mesh.degree)
+    if warm is not None:
+        traj, s_old, col_old = warm
+        guess = resample(traj, s_old, col_old, frames.s, col)
+    else:
+        guess = cold_trajectory(model, run.car, frames, col, settings.start.speed)
+    index = parameter_index(opt.key, model.param_names)
+    report = None if progress is None else (lambda info: progress(f"{model.name} opt", info))
+    out = Solver(ext, settings.solver, jac_g=ext.jac_g, hess_lag=ext.hess_lag).solve(
+        ext.pack(tr.pack(guess), p[index]), p, progress=report)
+    w, value = ext.split(out.w)
+    p_opt = p.copy()
+    p_opt[index] = value
+    stage = StageOutput(tr, dataclasses.replace(out, w=w, lam_w=out.lam_w[:-1]), tr.unpack(w))
+    keys = list(dict.fromkeys([opt.key, *run.run.sensitivities]))
+    sens = ext.sensitivities(out.w, out.lam_w, out.lam_p, keys)
+    res = _model_result(model, stage, p_opt, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
+                        settings, source, sens)
+    res.attrs.update({"optimized_parameter": opt.key, "optimized_value": value,
+                      "optimized_bounds": np.array([opt.lo, opt.hi])})
+    return res
+
+
+@dataclass
+class WarmStart:
+    """A solution of a `CaseSolver`'s NLP, primal and dual (scaled NLP vectors)."""
+
+    w: np.ndarray
+    lam_w: np.ndarray
+    lam_g: np.ndarray
+
+
+class CaseSolver:
+    """One model's NLP on one run's mesh, built once and re-solved for other setups of the same case.
+
+    Runs given to `solve` must differ from the run it was built from only in the setup parameters
+    (`SETUP_PARAMETERS`, which enter the NLP as p); the sweep planner guarantees that.
+    """
+
+    def __init__(self, run: LoadedRun, model: str = "dt"):
+        _check_model(run, model)
+        self.settings = run.settings
+        self.frames = mesh_frames(run)
+        self.model = double_track.build(run.car)
+        self.colloc = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
+        self.tr = _transcribe(self.model, run.car, self.frames, run.settings)
+        self.solver = Solver(self.tr, run.settings.solver)
+
+    def solve(self, run: LoadedRun, *, warm: WarmStart | None = None,
+              guess: tuple[Trajectory, np.ndarray, Collocation] | None = None, source: str = "",
+              progress: Progress | None = None) -> tuple[SolveResult, WarmStart]:
+        """Solve `run`'s setup: from `warm` (primal and dual), else from `guess` resampled (primal), else cold."""
+        p = setup_vector(run.car)
+        t0 = time.perf_counter()
+        report = None if progress is None else (lambda info: progress(self.model.name, info))
+        if warm is not None:
+            out = self.solver.solve(warm.w, p, lam_w0=warm.lam_w, lam_g0=warm.lam_g, progress=report)
+        else:
+            if guess is not None:
+                traj, s_old, col_old = guess
+                start = resample(traj, s_old, col_old, self.frames.s, self.colloc)
+            else:
+                start = cold_trajectory(self.model, run.car, self.frames, self.colloc, self.settings.start.speed)
+            out = self.solver.solve(self.tr.pack(start), p, progress=report)
+        stage = StageOutput(self.tr, out, self.tr.unpack(out.w))
+        sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, self.model.param_names)
+        result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=self.frames)
+        result.models[self.model.name] = _model_result(
+            self.model, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
+            self.settings, source, sens)
+        return result, WarmStart(out.w, out.lam_w, out.lam_g)
