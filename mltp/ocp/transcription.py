@@ -349,12 +349,14 @@ def _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, size):
     S = model.state_scale
     lx = (model.state_lb - x_ref) / S  # (N+1, nx)
     ux = (model.state_ub - x_ref) / S
+    # collocation states of interval k: the model's bounds in the offset of node k (taken before the start
+    # pin below, which holds at node 0 only: copying it would freeze those states across interval 0)
+    lbw[slices["xc"]] = np.repeat(lx[:-1], dc, axis=0).ravel()
+    ubw[slices["xc"]] = np.repeat(ux[:-1], dc, axis=0).ravel()
     if not frames.closed:  # open sector: straight-line running at the start speed
         for i, value in model.start_state(start.speed).items():
             lx[0, i] = ux[0, i] = (value - x_ref[0, i]) / S[i]
     lbw[slices["x"]], ubw[slices["x"]] = lx.ravel(), ux.ravel()
-    lbw[slices["xc"]] = np.repeat(lx[:-1], dc, axis=0).ravel()
-    ubw[slices["xc"]] = np.repeat(ux[:-1], dc, axis=0).ravel()
     lbw[slices["u"]] = np.tile(model.control_lb / model.control_scale, N)
     ubw[slices["u"]] = np.tile(model.control_ub / model.control_scale, N)
     lbw[slices["h"]] = 1e-4 / h_scale

@@ -193,6 +193,9 @@ def build(car: CarParams) -> VehicleModel:
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=np.array([name != "s" for name in STATES]),
-        start_state=lambda v0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0},
+        # straight-line running at v0: no sideslip or yaw rate, wheels rolling (omega = v0 / R); left free,
+        # the wheels' spin energy is free energy the optimiser dumps into the car at the start
+        start_state=lambda v0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0, STATES.index("r"): 0.0,
+                                **{STATES.index(f"omega_{c}"): v0 / car.wheel_radius for c in ("fl", "fr", "rl", "rr")}},
         initial_guess=initial_guess,
     )
