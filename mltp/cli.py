@@ -86,6 +86,8 @@ def solve(
     warm_start: Optional[Path] = typer.Option(None, "--warm-start", help="earlier result to start from"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress output"),
     as_json: bool = typer.Option(False, "--json", help="print the summary as JSON"),
+    optimize: Optional[str] = typer.Option(None, "--optimize",
+                                           help="KEY=LO:HI: make a setup parameter a decision variable"),
 ) -> None:
     """Solve one case and write one HDF5 result."""
     from mltp.pipeline import solve_case
@@ -99,9 +101,10 @@ def solve(
         _fail_input(InputError([Problem(source="--warm-start", key="", value=str(warm_start),
                                         expected="an existing mltp result file (.h5)")]))
     target = out_file or Path("results") / f"{config.stem}.h5"
+    opt = _parse_optimize(optimize) if optimize is not None else None
     progress = None if (quiet or as_json) else _IpoptProgress(err)
     try:
-        result = solve_case(run, model=model, warm_start=warm_start, progress=progress)
+        result = solve_case(run, model=model, warm_start=warm_start, progress=progress, optimize=opt)
     except InputError as e:
         _fail_input(e)
     except KeyboardInterrupt:
@@ -113,10 +116,43 @@ def solve(
     write_result(target, result)
     rows = read_summary(target)
     if as_json:
-        out.print_json(json.dumps({"file": str(target), "models": rows}))
+        extra = {name: {"sensitivities": m.sensitivities,
+                        **({"optimized": {m.attrs["optimized_parameter"]: m.attrs["optimized_value"]}}
+                           if "optimized_parameter" in m.attrs else {})}
+                 for name, m in result.models.items()}
+        out.print_json(json.dumps({"file": str(target), "models": rows, "extra": extra}))
     elif not quiet:
         out.print(_summary_table(rows, title=f"{run.ribbon.name}: {target}"))
+        for name, m in result.models.items():
+            if "optimized_parameter" in m.attrs:
+                out.print(f"{name}: optimum {m.attrs['optimized_parameter']} = {m.attrs['optimized_value']:.6g}")
+            if m.sensitivities:
+                out.print(_sensitivity_table(name, m.sensitivities))
     raise typer.Exit(0 if result.converged else 1)
+
+
+def _parse_optimize(text: str):
+    """`car.brakes.balance=0.5:0.7` -> Optimize; exits 2 when malformed or not a setup parameter."""
+    from mltp.pipeline import Optimize
+    from mltp.vehicle.params import SETUP_PARAMETERS
+
+    key, _, spec = text.partition("=")
+    try:
+        lo, hi = (float(v) for v in spec.split(":"))
+        assert lo < hi and key in SETUP_PARAMETERS
+    except (ValueError, AssertionError):
+        _fail_input(InputError([Problem(source="--optimize", key=key, value=spec,
+                                        expected=f"KEY=LO:HI with LO < HI, KEY one of {', '.join(SETUP_PARAMETERS)}")]))
+    return Optimize(key, lo, hi)
+
+
+def _sensitivity_table(model: str, sens: dict[str, float]) -> Table:
+    table = Table(title=f"{model}: d(objective)/dp at the solution (envelope theorem)")
+    table.add_column("parameter")
+    table.add_column("d(time)/dp [s per unit]", justify="right")
+    for key, value in sens.items():
+        table.add_row(key, f"{value:+.6g}")
+    return table
 
 
 @app.command()
@@ -278,6 +314,97 @@ def track_import(
     write_track_yaml(output, data)
     out.print(f"{output}: {ribbon.name}, {ribbon.length:.1f} m, {'closed' if ribbon.closed else 'open'}, "
               f"{len(data['centerline']['x_m'])} samples")
+
+
+@app.command()
+def sweep(
+    config: Path = typer.Argument(..., help="run config YAML"),
+    set_: list[str] = typer.Option(..., "--set", help="KEY=a:b:n or KEY=v1,v2,... (a setup parameter), repeatable"),
+    model: str = typer.Option("dt", "--model", help="vehicle model"),
+    out_dir: Path = typer.Option(Path("results/sweep"), "-o", "--out-dir", help="folder for the point files"),
+    nodes: Optional[int] = typer.Option(None, "--nodes", help="number of mesh intervals N"),
+    workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default 1), "
+                                          "or with --scheduler the number of chains (default: one per worker)"),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, tcp://HOST:PORT"),
+) -> None:
+    """Parameter study over setup parameters: one HDF5 per point, summary.csv/.h5 and figures."""
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+    from mltp.sweeps import parse_axis, run_sweep
+
+    try:
+        axes = [parse_axis(text) for text in set_]
+    except InputError as e:
+        _fail_input(e)
+    if workers is not None and workers < 1:
+        _fail_input(InputError([Problem(source="--workers", key="", value=workers, expected="an integer >= 1")]))
+    base = [f"mesh.nodes={nodes}", "mesh.spacing_m=null"] if nodes is not None else []
+    columns = (TextColumn("[cyan]sweep"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[last]}"),
+               TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn())
+    with Progress(*columns, console=err, transient=False) as bar:
+        task = bar.add_task("sweep", total=None, last="")
+
+        def on_point(outcome, done, total):
+            style = "green" if outcome.status == "converged" else "red"
+            bar.update(task, completed=done, total=total,
+                       last=f"[{style}]#{outcome.position} {outcome.status}[/] {outcome.wall_s:.1f} s")
+
+        try:
+            result = run_sweep(config, axes, out_dir, model=model, base_overrides=base, workers=workers,
+                               scheduler=scheduler, on_point=on_point)
+        except InputError as e:
+            bar.stop()
+            _fail_input(e)
+        except KeyboardInterrupt:
+            bar.stop()
+            err.print(f"[red]interrupted: finished points are kept in {out_dir}; rerun to resume[/]")
+            raise typer.Exit(130)
+    keys = [a.key for a in axes]
+    table = Table(title=f"sweep {out_dir}: {result.solved} solved, {result.skipped} already done")
+    for col in (*keys, "status", "sector time [s]", "iterations", "wall [s]", *result.sensitivities):
+        table.add_column(col if col not in result.sensitivities else f"d/d {col}", justify="right")
+    for i, r in enumerate(result.rows):
+        style = "green" if r["status"] == "converged" else "red"
+        cells = [f"{r[k]:g}" for k in keys] + [f"[{style}]{r['status']}[/]", f"{r['lap_time_s']:.4f}",
+                                                str(r["iterations"]), f"{r['wall_s']:.2f}" if r["wall_s"] != "" else ""]
+        cells += [f"{v[i]:+.4g}" for v in result.sensitivities.values()]
+        table.add_row(*cells)
+    out.print(table)
+    for path in result.figures:
+        out.print(str(path))
+    raise typer.Exit(0 if result.converged else 1)
+
+
+@app.command()
+def regress(
+    baselines: Path = typer.Argument(..., help="baselines YAML (cases with expected sector times)"),
+    update: bool = typer.Option(False, "--update", help="rewrite the expected values with the new results"),
+) -> None:
+    """Re-solve the listed cases and compare their sector times with the stored ones."""
+    from mltp.regress import load_baselines, run_regression, update_baselines
+
+    if not baselines.is_file():
+        _fail_input(InputError([Problem(source=str(baselines), key="", expected="an existing baselines YAML file")]))
+    try:
+        cases = load_baselines(baselines)
+        with err.status("solving the regression cases") as status:
+            outcomes = run_regression(cases, on_case=lambda o: status.update(f"done: {o.case.name}"))
+    except InputError as e:
+        _fail_input(e)
+    table = Table(title=f"regression {baselines}")
+    for col in ("case", "status", "expected [s]", "got [s]", "difference [s]", "tolerance [s]", "result"):
+        table.add_column(col, justify="left" if col in ("case", "status", "result") else "right")
+    for o in outcomes:
+        d = o.difference_s
+        verdict = "[green]pass[/]" if o.passed else "[red]FAIL[/]"
+        table.add_row(o.case.name, o.status, "-" if o.case.expected_s is None else f"{o.case.expected_s:.6f}",
+                      f"{o.got_s:.6f}", "-" if d is None else f"{d:+.2e}", f"{o.case.tolerance_s:.1e}", verdict)
+    out.print(table)
+    if update:
+        n = update_baselines(baselines, outcomes)
+        out.print(f"{baselines}: {n} expected values updated")
+        raise typer.Exit(0 if n == len(outcomes) else 1)
+    raise typer.Exit(0 if all(o.passed for o in outcomes) else 1)
 
 
 def main() -> None:  # pragma: no cover - console entry

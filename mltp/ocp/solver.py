@@ -36,6 +36,7 @@ class SolverOutput:
     iterations: int
     wall_s: float
     timings: dict = field(default_factory=dict)  # seconds in function evaluations vs the rest
+    lam_p: np.ndarray = field(default_factory=lambda: np.zeros(0))  # casadi's lam_p = -d(objective)/dp
 
     @property
     def converged(self) -> bool:
@@ -53,6 +54,12 @@ class _ProgressCallback(ca.Callback):
         self._iteration = 0
         self._t0 = time.perf_counter()
         self.construct("progress", {})
+
+    def restart(self, lbg, ubg) -> None:
+        """Count iterations and time from zero again (a kept solver instance, a new solve)."""
+        self._lbg, self._ubg = lbg, ubg
+        self._iteration = 0
+        self._t0 = time.perf_counter()
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -118,23 +125,81 @@ def build_solver(tr: Transcription, settings: SolverSettings, warm: bool = False
     return solver, callback
 
 
+class Solver:
+    """IPOPT for one NLP, built once and re-solved for any start point and parameter vector p.
+
+    `problem` is a `Transcription` or any object with its `nlp`, `lbw`, `ubw`, `lbg`, `ubg` (read at
+    every solve, so bounds may be changed in between); `jac_g` and `hess_lag` are the exact
+    derivative Functions nlpsol takes (default: the transcription's block-assembled ones). The cold
+    and the warm-start IPOPT options need two nlpsol instances; each is built on first use and kept.
+    """
+
+    def __init__(self, problem, settings: SolverSettings, *, jac_g: ca.Function | None = None,
+                 hess_lag: ca.Function | None = None):
+        self.problem = problem
+        self.settings = settings
+        self._jac_g = jac_g
+        self._hess_lag = hess_lag
+        self._instances: dict[bool, tuple] = {}
+
+    def _instance(self, warm: bool):
+        if warm not in self._instances:
+            pb, st = self.problem, self.settings
+            if self._jac_g is None:
+                self._jac_g = constraint_jacobian(pb, st.threads, st.compile)
+            if self._hess_lag is None:
+                self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
+            opts = ipopt_options(st, warm)
+            opts["jac_g"], opts["hess_lag"] = self._jac_g, self._hess_lag
+            forward = _Forward()
+            callback = _ProgressCallback(len(pb.lbw), len(pb.lbg), pb.nlp["p"].numel(), pb.lbg, pb.ubg, forward)
+            opts["iteration_callback"] = callback
+            self._instances[warm] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
+        return self._instances[warm]
+
+    def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
+              lam_g0: np.ndarray | None = None,
+              progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
+        """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used."""
+        pb = self.problem
+        warm = lam_g0 is not None
+        solver, callback, forward = self._instance(warm)
+        callback.restart(pb.lbg, pb.ubg)
+        forward.target = progress
+        args = {"x0": w0, "p": p, "lbx": pb.lbw, "ubx": pb.ubw, "lbg": pb.lbg, "ubg": pb.ubg}
+        if warm:
+            args["lam_g0"] = lam_g0
+            args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(len(pb.lbw))
+        t0 = time.perf_counter()
+        try:
+            sol = solver(**args)
+        finally:
+            forward.target = None
+        wall = time.perf_counter() - t0
+        stats = solver.stats()
+        status = CONVERGED if stats.get("return_status") == "Solve_Succeeded" else str(stats.get("return_status"))
+        timings = {k[len("t_wall_"):]: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
+        return SolverOutput(
+            w=np.asarray(sol["x"]).ravel(), lam_w=np.asarray(sol["lam_x"]).ravel(),
+            lam_g=np.asarray(sol["lam_g"]).ravel(), objective=float(sol["f"]), status=status,
+            iterations=int(stats.get("iter_count", 0)), wall_s=wall, timings=timings,
+            lam_p=np.asarray(sol["lam_p"]).ravel(),
+        )
+
+
+class _Forward:
+    """The progress target of a kept solver instance, set for the duration of one solve."""
+
+    def __init__(self):
+        self.target: Callable[[IterationInfo], None] | None = None
+
+    def __call__(self, info: IterationInfo) -> None:
+        if self.target is not None:
+            self.target(info)
+
+
 def solve(tr: Transcription, w0: np.ndarray, p: np.ndarray, settings: SolverSettings, *,
           lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
           progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
-    warm = lam_g0 is not None
-    solver, _callback = build_solver(tr, settings, warm, progress)
-    args = {"x0": w0, "p": p, "lbx": tr.lbw, "ubx": tr.ubw, "lbg": tr.lbg, "ubg": tr.ubg}
-    if warm:
-        args["lam_g0"] = lam_g0
-        args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(tr.n_variables)
-    t0 = time.perf_counter()
-    sol = solver(**args)
-    wall = time.perf_counter() - t0
-    stats = solver.stats()
-    status = CONVERGED if stats.get("return_status") == "Solve_Succeeded" else str(stats.get("return_status"))
-    timings = {k[len("t_wall_"):]: float(v) for k, v in stats.items() if k.startswith("t_wall_")}
-    return SolverOutput(
-        w=np.asarray(sol["x"]).ravel(), lam_w=np.asarray(sol["lam_x"]).ravel(),
-        lam_g=np.asarray(sol["lam_g"]).ravel(), objective=float(sol["f"]), status=status,
-        iterations=int(stats.get("iter_count", 0)), wall_s=wall, timings=timings,
-    )
+    """One solve with a solver built for it (see `Solver` to re-solve without rebuilding)."""
+    return Solver(tr, settings).solve(w0, p, lam_w0=lam_w0, lam_g0=lam_g0, progress=progress)

@@ -1,0 +1,143 @@
+"""Lap-time regression: re-solve reference cases and compare their sector times with stored ones.
+
+A baselines file lists cases:
+
+    cases:
+      - name: short-dt-40
+        config: ../../configs/demo.yaml     # relative to the baselines file
+        overrides: [mesh.nodes=40, mesh.spacing_m=null]
+        model: dt
+        expected_s: 8.6732                  # sector time [s]; null until --update fills it in
+        tolerance_s: 1.0e-3
+
+A case passes when it converges and |got - expected| <= tolerance. `update_baselines` rewrites
+the expected values of the converged cases (the rest of the file's layout is regenerated).
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from mltp.config import InputError, Problem, load_run
+from mltp.config.yamlfile import dotted, read_yaml
+
+
+class _Case(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    name: str = Field(min_length=1)
+    config: str
+    overrides: list[str] = Field(default_factory=list)
+    model: str = "dt"
+    expected_s: float | None = None
+    tolerance_s: float = Field(gt=0)
+
+
+class _Baselines(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    cases: list[_Case] = Field(min_length=1)
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    config: Path  # resolved against the baselines file's folder
+    config_text: str  # as written in the file
+    overrides: tuple[str, ...]
+    model: str
+    expected_s: float | None
+    tolerance_s: float
+
+
+@dataclass(frozen=True)
+class CaseOutcome:
+    case: Case
+    status: str  # the solver's status ("converged" or IPOPT's)
+    got_s: float
+
+    @property
+    def difference_s(self) -> float | None:
+        return None if self.case.expected_s is None else self.got_s - self.case.expected_s
+
+    @property
+    def passed(self) -> bool:
+        d = self.difference_s
+        return self.status == "converged" and d is not None and abs(d) <= self.case.tolerance_s
+
+
+def load_baselines(path: Path) -> list[Case]:
+    """Read and validate a baselines file; InputError naming the file, key and line of each problem."""
+    document = read_yaml(path)
+    try:
+        spec = _Baselines.model_validate(document.data)
+    except ValidationError as exc:
+        problems = [Problem(document.label, dotted(tuple(e["loc"])), e["msg"][:1].lower() + e["msg"][1:],
+                            line=document.line_of(tuple(e["loc"]))) for e in exc.errors(include_url=False)]
+        raise InputError(problems) from None
+    names = [c.name for c in spec.cases]
+    problems = [Problem(document.label, f"cases[{i}].name", "a name no other case has", value=c.name,
+                        line=document.line_of(("cases", i, "name")))
+                for i, c in enumerate(spec.cases) if names.count(c.name) > 1]
+    problems += [Problem(document.label, f"cases[{i}].config", "an existing run config, relative to this file",
+                         value=c.config, line=document.line_of(("cases", i, "config")))
+                 for i, c in enumerate(spec.cases) if not (path.parent / c.config).is_file()]
+    if problems:
+        raise InputError(problems)
+    return [Case(c.name, path.parent / c.config, c.config, tuple(c.overrides), c.model, c.expected_s, c.tolerance_s)
+            for c in spec.cases]
+
+
+def run_case(case: Case) -> CaseOutcome:
+    from mltp.pipeline import solve_case
+
+    run = load_run(case.config, case.overrides)
+    result = solve_case(run, model=case.model)
+    res = result.models[case.model]
+    return CaseOutcome(case, res.status, res.lap_time)
+
+
+def run_regression(cases: list[Case], on_case: Callable[[CaseOutcome], None] | None = None) -> list[CaseOutcome]:
+    """Re-solve every case (input errors of every case first, before any solve)."""
+    problems = []
+    for case in cases:
+        try:
+            load_run(case.config, case.overrides)
+        except InputError as exc:
+            problems += [Problem(f"{p.source} (case {case.name})", p.key, p.expected, p.line, p.column, p.value)
+                         for p in exc.problems]
+    if problems:
+        raise InputError(problems)
+    outcomes = []
+    for case in cases:
+        outcome = run_case(case)
+        outcomes.append(outcome)
+        if on_case is not None:
+            on_case(outcome)
+    return outcomes
+
+
+def update_baselines(path: Path, outcomes: list[CaseOutcome]) -> int:
+    """Rewrite `path` with the sector times of the converged outcomes as expected values (atomically);
+    returns how many were updated. Cases that did not converge keep their old value."""
+    cases = []
+    updated = 0
+    for o in outcomes:
+        c = o.case
+        expected = c.expected_s
+        if o.status == "converged":
+            expected = round(o.got_s, 6)
+            updated += 1
+        cases.append({"name": c.name, "config": c.config_text, "overrides": list(c.overrides), "model": c.model,
+                      "expected_s": expected, "tolerance_s": c.tolerance_s})
+    text = ("# Lap-time baselines for `mltp regress` (rewritten by `mltp regress --update`).\n"
+            + yaml.safe_dump({"cases": cases}, sort_keys=False, default_flow_style=None))
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+    return updated

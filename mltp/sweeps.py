@@ -1,0 +1,400 @@
+"""Parameter sweeps over setup parameters: plan (pure), execute (local processes or Dask), collect.
+
+A sweep varies setup parameters only (`SETUP_PARAMETERS`: they enter the NLP as p), so every point
+has the same NLP: each worker builds it once (`CaseSolver`, cached per process) and re-solves it
+with p changed, warm-started primal and dual from the previous point of its chain. The plan orders
+the grid in snake (boustrophedon) order, so consecutive points differ by one step of one parameter;
+each worker takes a contiguous chain of that order.
+
+Each point's run is the base config with the point's overrides applied, so its resolved config's
+sha256 identifies it: a rerun skips points whose file holds that hash and a converged status.
+Results are written by the calling process, one HDF5 file per point, atomically, as they arrive, so
+Ctrl-C or a kill leaves every finished point intact. A point whose solve raises is recorded with
+status "error: ..." and the sweep goes on.
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import multiprocessing as mp
+import os
+import queue
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+
+from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
+from mltp.config.errors import OVERRIDE_SOURCE
+from mltp.pipeline import CaseSolver, WarmStart
+from mltp.results.h5io import read_summary, read_trajectory, write_result
+from mltp.results.plots import SWEEP_SUMMARY_KEYS
+from mltp.results.result import SolveResult
+from mltp.vehicle.params import SETUP_PARAMETERS
+
+
+# ------------------------------------------------------------------------------------------ plan
+@dataclass(frozen=True)
+class Axis:
+    key: str  # a SETUP_PARAMETERS config path
+    values: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Point:
+    position: int  # in the snake order
+    index: tuple[int, ...]  # grid index, one per axis
+    values: tuple[float, ...]
+
+    def overrides(self, axes: Sequence[Axis]) -> list[tuple[str, float]]:
+        return [(a.key, v) for a, v in zip(axes, self.values)]
+
+    def file_name(self, axes: Sequence[Axis]) -> str:
+        return "_".join(f"{a.key.removeprefix('car.')}={v:.6g}" for a, v in zip(axes, self.values)) + ".h5"
+
+
+def parse_axis(text: str) -> Axis:
+    """`KEY=a:b:n` (n values from a to b) or `KEY=v1,v2,...` (or one value); KEY a setup parameter."""
+    key, sep, spec = text.partition("=")
+    key, spec = key.strip(), spec.strip()
+
+    def bad(expected: str, value=spec) -> InputError:
+        return InputError([Problem(OVERRIDE_SOURCE, key, expected, value=value)])
+
+    if not sep or not key:
+        raise InputError([Problem(OVERRIDE_SOURCE, "", "KEY=SPEC, e.g. car.brakes.balance=0.5:0.7:5", value=text)])
+    if key not in SETUP_PARAMETERS:
+        raise bad(f"a setup parameter that enters the NLP as p ({', '.join(SETUP_PARAMETERS)}); "
+                  "other keys cannot be swept", value=key)
+    try:
+        if ":" in spec:
+            parts = spec.split(":")
+            if len(parts) != 3:
+                raise ValueError
+            a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1:
+                raise ValueError
+            values = tuple(round(float(v), 12) for v in np.linspace(a, b, n))
+        else:
+            values = tuple(float(v) for v in spec.split(","))
+    except ValueError:
+        raise bad("a:b:n (n >= 1 values from a to b) or v1,v2,... (numbers)") from None
+    if not all(np.isfinite(values)):
+        raise bad("finite numbers")
+    if len(set(values)) != len(values):
+        raise bad("distinct values")
+    return Axis(key, values)
+
+
+def snake_order(shape: Sequence[int]) -> list[tuple[int, ...]]:
+    """Every index of the grid, consecutive ones differing by one step along one axis (the last axis
+    varies fastest and reverses direction whenever a slower axis steps)."""
+    if not shape:
+        return [()]
+    inner = snake_order(shape[1:])
+    return [(i, *rest) for i in range(shape[0]) for rest in (inner if i % 2 == 0 else inner[::-1])]
+
+
+def plan(axes: Sequence[Axis]) -> list[Point]:
+    """The grid of all axes in snake order."""
+    keys = [a.key for a in axes]
+    if len(set(keys)) != len(keys):
+        raise InputError([Problem(OVERRIDE_SOURCE, k, "each parameter set once") for k in keys if keys.count(k) > 1])
+    indices = snake_order([len(a.values) for a in axes])
+    return [Point(pos, idx, tuple(a.values[i] for a, i in zip(axes, idx))) for pos, idx in enumerate(indices)]
+
+
+def split_chains(items: Sequence, n: int) -> list[list]:
+    """`items` cut into at most n contiguous chains of nearly equal length (none empty)."""
+    n = max(1, min(n, len(items)))
+    bounds = np.linspace(0, len(items), n + 1).round().astype(int)
+    return [list(items[a:b]) for a, b in itertools.pairwise(bounds) if b > a]
+
+
+# -------------------------------------------------------------------------------------- prepare
+@dataclass
+class Job:
+    """One point to solve: its run (base config + the point's overrides) and where its file goes."""
+
+    point: Point
+    run: LoadedRun
+    path: Path
+    done: bool  # the file exists, with this run's config sha256 and a converged status
+    guess: tuple | None = None  # primal start (trajectory, s, collocation) from a solved neighbour
+
+
+def _file_state(path: Path, model: str) -> tuple[str, str] | None:
+    """(config sha256, status) of an existing result file, None when missing or unreadable."""
+    try:
+        with h5py.File(path, "r") as f:
+            return _text(f.attrs["config_sha256"]), _text(f[model].attrs["status"])
+    except (OSError, KeyError):
+        return None
+
+
+def prepare(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "dt",
+            base_overrides: Sequence[str] = ()) -> list[Job]:
+    """Load and validate every point's run (InputError listing every bad point) and mark the done ones."""
+    jobs, problems = [], []
+    for point in plan(axes):
+        try:
+            run = load_run(config, [*base_overrides, *point.overrides(axes)])
+        except InputError as exc:
+            problems.extend(exc.problems)
+            continue
+        path = out_dir / point.file_name(axes)
+        state = _file_state(path, model)
+        jobs.append(Job(point, run, path, state == (run.sha256, "converged")))
+    if problems:
+        raise InputError(list({str(p): p for p in problems}.values()))  # a bad base override: once
+    for prev, job in itertools.pairwise(jobs):
+        if prev.done and not job.done:
+            job.guess = read_trajectory(prev.path, model)
+    return jobs
+
+
+# -------------------------------------------------------------------------------------- execute
+@dataclass
+class Outcome:
+    """What a worker sends back for one point."""
+
+    position: int
+    status: str
+    result: SolveResult | None  # None when the solve raised
+    warm: WarmStart | None  # the start to pass on: this point's solution, or the one it received
+    wall_s: float = 0.0
+
+
+_SOLVERS: dict[str, CaseSolver] = {}  # per worker process: the NLP of the last sweep structure
+
+
+def structure_key(run: LoadedRun, model: str) -> str:
+    """Hash of the resolved config without its setup parameters: equal keys, equal NLPs."""
+    neutral = apply_overrides(run.resolved, [(k, None) for k in SETUP_PARAMETERS])
+    text = yaml.safe_dump(neutral, sort_keys=True) + model
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def solve_job(run: LoadedRun, model: str, guess: tuple | None, warm: WarmStart | None) -> Outcome:
+    """Solve one point with this process's NLP for its structure (built on first use)."""
+    key = structure_key(run, model)
+    t0 = time.perf_counter()
+    try:
+        if key not in _SOLVERS:
+            _SOLVERS.clear()
+            _SOLVERS[key] = CaseSolver(run, model)
+        result, solution = _SOLVERS[key].solve(run, warm=warm, guess=guess)
+    except Exception as exc:  # a failing point is data; the sweep goes on
+        reason = traceback.format_exception_only(type(exc), exc)[-1].strip()
+        return Outcome(-1, f"error: {reason}", None, warm, time.perf_counter() - t0)
+    status = result.models[model].status
+    return Outcome(-1, status, result, solution if status == "converged" else warm, time.perf_counter() - t0)
+
+
+def run_chain(chain: Sequence[tuple[int, LoadedRun, tuple | None]], model: str,
+              emit: Callable[[Outcome], None]) -> None:
+    """Solve a chain of (position, run, guess) in order, each warm-started from the last converged one."""
+    warm = None
+    for position, run, guess in chain:
+        outcome = solve_job(run, model, guess, warm)
+        outcome.position = position
+        warm = outcome.warm
+        emit(outcome)
+
+
+def _dask_job(position: int, run: LoadedRun, model: str, guess: tuple | None, previous: Outcome | None) -> Outcome:
+    outcome = solve_job(run, model, guess, previous.warm if previous is not None else None)
+    outcome.position = position
+    return outcome
+
+
+def _chain_process(chain, model: str, outbox) -> None:
+    run_chain(chain, model, outbox.put)
+
+
+def _tasks(jobs: Sequence[Job]) -> list[tuple[int, LoadedRun, tuple | None]]:
+    return [(j.point.position, j.run, j.guess) for j in jobs]
+
+
+def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[[Outcome], None]) -> None:
+    """One worker: in this process. More: that many spawned processes, each solving one contiguous chain."""
+    chains = split_chains(_tasks(jobs), workers)
+    if len(chains) <= 1:
+        for chain in chains:
+            run_chain(chain, model, emit)
+        return
+    ctx = mp.get_context("spawn")
+    outbox = ctx.Queue()
+    procs = [ctx.Process(target=_chain_process, args=(chain, model, outbox), daemon=True) for chain in chains]
+    expected = {pos for chain in chains for pos, _, _ in chain}
+    try:
+        for proc in procs:
+            proc.start()
+        while expected:
+            try:
+                outcome = outbox.get(timeout=0.5)
+            except queue.Empty:
+                if not any(proc.is_alive() for proc in procs) and outbox.empty():
+                    for pos in sorted(expected):
+                        emit(Outcome(pos, "error: worker process died", None, None))
+                    break
+                continue
+            expected.discard(outcome.position)
+            emit(outcome)
+    finally:
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+            proc.join()
+
+
+def execute_dask(jobs: Sequence[Job], model: str, address: str, chains: int | None,
+                 emit: Callable[[Outcome], None]) -> None:
+    """Chains on an existing Dask cluster (default: one per worker): one task per point, each depending
+    on its predecessor in the chain (the warm start travels with the dependency, and Dask runs a task
+    where its dependency lives, so a chain stays on one worker and its NLP is built once there)."""
+    from distributed import Client, as_completed
+
+    with Client(address, timeout="30s") as client:
+        n_chains = chains or max(1, len(client.scheduler_info().get("workers", {})))
+        futures = []
+        for chain in split_chains(_tasks(jobs), n_chains):
+            previous = None
+            for position, run, guess in chain:
+                previous = client.submit(_dask_job, position, run, model, guess, previous, pure=False,
+                                         key=f"mltp-sweep-{run.sha256[:16]}-{position}")
+                futures.append(previous)
+        for future in as_completed(futures):
+            emit(future.result())
+
+
+# -------------------------------------------------------------------------------------- collect
+@dataclass
+class SweepResult:
+    rows: list[dict]  # one per point, plan order: the summary columns plus one per parameter
+    sensitivities: dict[str, list[float]] = field(default_factory=dict)
+    solved: int = 0
+    skipped: int = 0
+    figures: list[Path] = field(default_factory=list)
+
+    @property
+    def converged(self) -> bool:
+        return all(r["status"] == "converged" for r in self.rows)
+
+
+def _row(job: Job, axes: Sequence[Axis], model: str, status: str | None) -> tuple[dict, dict]:
+    """The summary row of a point and its sensitivities (from its file; `status` when it has none)."""
+    params = {a.key: v for a, v in zip(axes, job.point.values)}
+    if status is None and job.path.is_file():
+        rows = [r for r in read_summary(job.path) if r["model"] == model]
+        with h5py.File(job.path, "r") as f:
+            sens = dict(f[model]["sensitivities"].attrs) if "sensitivities" in f[model] else {}
+        return {**rows[0], **params}, {k: float(v) for k, v in sens.items()}
+    empty = {k: "" for k in SWEEP_SUMMARY_KEYS}
+    return {**empty, "file": "", "track": job.run.ribbon.name, "model": model, "status": status or "missing",
+            "lap_time_s": float("nan"), **params}, {}
+
+
+def write_summary(out_dir: Path, rows: list[dict], sensitivities: dict[str, list[float]],
+                  keys: Sequence[str]) -> tuple[Path, Path]:
+    """summary.csv (the `mltp summary --csv` columns plus one per parameter) and summary.h5
+    (the same columns as datasets, and /sensitivities/<key>), both written atomically."""
+    columns = [*SWEEP_SUMMARY_KEYS, *keys]
+    csv_path, h5_path = out_dir / "summary.csv", out_dir / "summary.h5"
+    fd, tmp = tempfile.mkstemp(prefix=".summary.", suffix=".csv.tmp", dir=out_dir)
+    with os.fdopen(fd, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, csv_path)
+    fd, tmp = tempfile.mkstemp(prefix=".summary.", suffix=".h5.tmp", dir=out_dir)
+    os.close(fd)
+    try:
+        with h5py.File(tmp, "w") as f:
+            for col in columns:
+                values = [r[col] for r in rows]
+                if all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in values):
+                    f.create_dataset(col, data=np.array(values, dtype=float))
+                else:
+                    f.create_dataset(col, data=[str(v) for v in values], dtype=h5py.string_dtype())
+            f.attrs["parameters"] = list(keys)
+            g = f.create_group("sensitivities")
+            for key, values in sensitivities.items():
+                g.create_dataset(key, data=np.array(values, dtype=float)).attrs["units"] = "s per unit of the parameter"
+        os.replace(tmp, h5_path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return csv_path, h5_path
+
+
+def collect(jobs: Sequence[Job], axes: Sequence[Axis], model: str, statuses: dict[int, str]) -> SweepResult:
+    """Rows in plan order: from the point files; `statuses` for points that have no file (errors)."""
+    rows, sens_rows = [], []
+    for job in jobs:
+        row, sens = _row(job, axes, model, statuses.get(job.point.position))
+        rows.append(row)
+        sens_rows.append(sens)
+    keys = sorted({k for s in sens_rows for k in s})
+    sensitivities = {k: [s.get(k, float("nan")) for s in sens_rows] for k in keys}
+    return SweepResult(rows, sensitivities)
+
+
+# ------------------------------------------------------------------------------------------ run
+PointCallback = Callable[[Outcome, int, int], None]  # (outcome, points finished, points to solve)
+
+
+def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "dt",
+              base_overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
+              on_point: PointCallback | None = None, plot: bool = True) -> SweepResult:
+    """Plan, skip the points already solved, solve the rest, write the files, the summary and the plot.
+
+    `workers`: local processes (default 1: this process), or with `scheduler` (a Dask address) the
+    number of chains (default: one per Dask worker)."""
+    from mltp.results.plots import plot_sweep
+
+    if model != "dt":
+        raise InputError([Problem("--model", "", "dt (sweeps of the multibody model are not available yet)",
+                                  value=model)])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    jobs = prepare(config, axes, out_dir, model=model, base_overrides=base_overrides)
+    pending = [j for j in jobs if not j.done]
+    by_position = {j.point.position: j for j in pending}
+    no_file: dict[int, str] = {}
+    finished = 0
+
+    def emit(outcome: Outcome) -> None:
+        nonlocal finished
+        job = by_position[outcome.position]
+        if outcome.result is not None:
+            write_result(job.path, outcome.result)
+        else:
+            no_file[outcome.position] = outcome.status
+            job.path.unlink(missing_ok=True)  # a stale file of another config must not stand for it
+        finished += 1
+        if on_point is not None:
+            on_point(outcome, finished, len(pending))
+
+    if pending:
+        if scheduler is not None:
+            execute_dask(pending, model, scheduler, workers, emit)
+        else:
+            execute_local(pending, model, workers or 1, emit)
+    result = collect(jobs, axes, model, no_file)
+    result.solved, result.skipped = len(pending), len(jobs) - len(pending)
+    keys = [a.key for a in axes]
+    write_summary(out_dir, result.rows, result.sensitivities, keys)
+    if plot and any(r["status"] == "converged" for r in result.rows):
+        result.figures = plot_sweep(result.rows, keys, out_dir)
+    return result
+
+
+def _text(value) -> str:
+    return value.decode() if isinstance(value, bytes) else str(value)

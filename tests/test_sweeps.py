@@ -1,0 +1,122 @@
+"""Sweeps: the plan (pure), the CLI end to end (files, summary, resume, warm starts) and failures."""
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import h5py
+import pytest
+from typer.testing import CliRunner
+
+from mltp.cli import app
+from mltp.config import InputError
+from mltp.sweeps import Axis, parse_axis, plan, run_sweep, snake_order, split_chains
+
+ROOT = Path(__file__).resolve().parents[1]
+DEMO = ROOT / "configs" / "demo.yaml"
+SMALL = ["mesh.nodes=40", "mesh.spacing_m=null"]
+runner = CliRunner()
+
+
+def test_parse_axis_range_and_list():
+    assert parse_axis("car.brakes.balance=0.5:0.7:5").values == (0.5, 0.55, 0.6, 0.65, 0.7)
+    assert parse_axis("car.aero.balance=0.35,0.40,0.45").values == (0.35, 0.4, 0.45)
+    assert parse_axis("car.aero.cl=3.1").values == (3.1,)
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("mesh.nodes=40,60", "cannot be swept"),
+    ("car.brakes.balance=0.5:0.7", "a:b:n"),
+    ("car.brakes.balance=0.5,x", "a:b:n"),
+    ("car.brakes.balance=0.5,0.5", "distinct"),
+    ("car.brakes.balance", "KEY=SPEC"),
+])
+def test_parse_axis_rejects(text, fragment):
+    with pytest.raises(InputError) as exc:
+        parse_axis(text)
+    assert fragment in str(exc.value)
+
+
+def test_snake_order_visits_every_point_by_unit_steps():
+    for shape in [(5,), (5, 3), (2, 3, 4)]:
+        order = snake_order(shape)
+        assert len(order) == len(set(order)) == int(__import__("math").prod(shape))
+        for a, b in zip(order, order[1:]):
+            assert sum(abs(i - j) for i, j in zip(a, b)) == 1, (a, b)
+
+
+def test_plan_and_chains():
+    axes = [Axis("car.brakes.balance", (0.5, 0.6)), Axis("car.aero.balance", (0.4, 0.45, 0.5))]
+    points = plan(axes)
+    assert [p.values for p in points[:4]] == [(0.5, 0.4), (0.5, 0.45), (0.5, 0.5), (0.6, 0.5)]
+    assert points[3].overrides(axes) == [("car.brakes.balance", 0.6), ("car.aero.balance", 0.5)]
+    chains = split_chains(points, 2)
+    assert [len(c) for c in chains] == [3, 3] and chains[0] + chains[1] == points
+    assert len(split_chains(points[:1], 4)) == 1
+    with pytest.raises(InputError):
+        plan([axes[0], axes[0]])
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep")
+    result = runner.invoke(app, ["sweep", str(DEMO), "--set", "car.brakes.balance=0.55:0.65:3", "--nodes", "40",
+                                 "-o", str(out)])
+    return result, out
+
+
+def test_sweep_writes_points_summary_and_figures(swept):
+    result, out = swept
+    assert result.exit_code == 0, result.output
+    assert "Traceback" not in result.output
+    files = sorted(out.glob("brakes.balance=*.h5"))
+    assert len(files) == 3
+    with open(out / "summary.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert list(rows[0])[:5] == ["file", "track", "model", "status", "lap_time_s"]
+    assert [float(r["car.brakes.balance"]) for r in rows] == [0.55, 0.6, 0.65]
+    assert all(r["status"] == "converged" for r in rows)
+    shas = set()
+    for r in rows:
+        with h5py.File(r["file"]) as f:
+            assert f["dt"].attrs["status"] == "converged"
+            assert f"balance: {float(r['car.brakes.balance'])}" in f.attrs["config_yaml"]
+            shas.add(f.attrs["config_sha256"])
+    assert len(shas) == 3
+    # warm starts (primal and dual) from the neighbour: far fewer iterations than the cold first point
+    its = [int(r["iterations"]) for r in rows]
+    assert max(its[1:]) < its[0] / 2, its
+    with h5py.File(out / "summary.h5") as f:
+        assert list(f["car.brakes.balance"][()]) == [0.55, 0.6, 0.65]
+    assert (out / "sweep_car_brakes_balance.png").is_file()
+
+
+def test_sweep_rerun_resumes(swept):
+    _, out = swept
+    stamps = {p: p.stat().st_mtime_ns for p in out.glob("brakes.balance=*.h5")}
+    result = runner.invoke(app, ["sweep", str(DEMO), "--set", "car.brakes.balance=0.55:0.65:3", "--nodes", "40",
+                                 "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "0 solved, 3 already done" in result.output
+    assert {p: p.stat().st_mtime_ns for p in out.glob("brakes.balance=*.h5")} == stamps
+
+
+def test_sweep_bad_key_is_input_error(tmp_path):
+    result = runner.invoke(app, ["sweep", str(DEMO), "--set", "mesh.nodes=40,60", "-o", str(tmp_path)])
+    assert result.exit_code == 2
+    assert "cannot be swept" in result.output and "Traceback" not in result.output
+    result = runner.invoke(app, ["sweep", str(DEMO), "--set", "car.brakes.balance=0.5,1.5", "-o", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert "brakes.balance" in result.output
+    assert not list(tmp_path.glob("*.h5"))
+
+
+def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
+    axes = [parse_axis("car.brakes.balance=0.55,0.6")]
+    seen = []
+    result = run_sweep(DEMO, axes, tmp_path, base_overrides=[*SMALL, "solver.max_iter=5"], plot=False,
+                       on_point=lambda o, done, total: seen.append((o.status, done, total)))
+    assert [s[1:] for s in seen] == [(1, 2), (2, 2)]
+    assert not result.converged
+    assert [r["status"] for r in result.rows] == ["Maximum_Iterations_Exceeded"] * 2
+    assert all(Path(r["file"]).is_file() for r in result.rows)  # recorded with IPOPT's status
