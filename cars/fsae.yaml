@@ -84,7 +84,7 @@ suspension:
       spring_lower_m: [-0.713, 0.50, 0.122]
     spring_rate_Npm: 77000.0
     damping_Nspm: 2800.0
-  travel_m: [-0.03, 0.03]
+  travel_m: [-0.05, 0.08]   # bump +80 mm: the springs alone (no anti-roll bar, no bump stop) take the 2.4 g corners
   tyre_radial_stiffness_Npm: 100000.0
   tyre_radial_damping_Nspm: 100.0
   knuckle_mass_kg: 0.0

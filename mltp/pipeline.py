@@ -205,7 +205,26 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     stage, info = solve_model(dt, run.car, run.ribbon, frames, run.settings, p, warm=warm, progress=progress)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, dt.param_names)
     result.models["dt"] = _model_result(dt, stage, p, time.perf_counter() - t0, info, run.settings, source, sens)
+    if name == "aba":
+        result.models["aba"] = _solve_multibody(run, frames, dt, stage, progress)
     return result
+
+
+def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
+                     progress: Progress | None) -> ModelResult:
+    """The multibody NLP on the double-track's mesh, started from the double-track solution mapped
+    node by node (quasi-static suspension, pitch and roll balanced at every collocation point)."""
+    t0 = time.perf_counter()
+    aba = _multibody(run)
+    settings = run.settings
+    col = collocation(settings.mesh.scheme, settings.mesh.degree)
+    guess = dt_to_aba(dt_stage.traj, frames, dt, aba, run.car, col, balance=settings.mesh.scheme == "radau",
+                      road=settings.mesh.road)
+    p = setup_vector(run.car)
+    stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress)
+    sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
+    return _model_result(aba, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
+                         settings, "dt", sens)
 
 
 def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p: np.ndarray, opt: Optimize,

@@ -12,7 +12,8 @@ from mltp.ocp.model_mapping import dt_to_aba
 from mltp.ocp.transcription import Trajectory, frame_matrix
 from mltp.track.frames import TrackFrames
 from mltp.vehicle import double_track
-from mltp.vehicle.multibody_model import I_OMEGA, I_VX, I_Z, build
+from mltp.ocp.transcription import collocation_roads
+from mltp.vehicle.multibody_model import I_OMEGA, I_VX, I_Z, STATIC_ROWS, build
 
 CAR_FILE = Path(__file__).resolve().parents[1] / "cars" / "fsae.yaml"
 
@@ -30,6 +31,7 @@ def arc_frames(n=8, radius=20.0) -> TrackFrames:
 
 
 def test_dt_to_aba_places_the_car_on_the_ribbon():
+    """The static mapping (balance=False)."""
     cf = read_car_file(CAR_FILE)
     car = build_car(cf)
     dt, aba = double_track.build(car), build(car, build_suspension(cf))
@@ -49,7 +51,7 @@ def test_dt_to_aba_places_the_car_on_the_ribbon():
     h = rng.uniform(0.1, 0.2, m - 1)
     dt_traj = Trajectory(x=xd, xc=np.zeros((m - 1, 3, dt.nx)), zc=np.zeros((m - 1, 3, 2)),
                          zn=np.zeros((m, 2)), u=u, h=h)
-    traj = dt_to_aba(dt_traj, fr, dt, aba, car, col)
+    traj = dt_to_aba(dt_traj, fr, dt, aba, car, col, balance=False)
     frames = frame_matrix(fr)
     for k in range(m):
         ds, n = (float(v) for v in aba.track_position(traj.x[k], frames[k]))
@@ -64,3 +66,44 @@ def test_dt_to_aba_places_the_car_on_the_ribbon():
     assert np.allclose(traj.xc[:, -1], traj.x[1:])  # Radau: the last point is the next node
     assert np.array_equal(traj.u, u) and np.array_equal(traj.h, h)
     assert traj.zc.shape == (m - 1, 3, 0) and traj.zn.shape == (m, 0)
+
+
+def test_balanced_mapping_is_in_quasi_static_equilibrium():
+    """balance=True: steady left-hand cornering at 0.8 g; every point (nodes and collocation points,
+    each on the road plane the transcription gives it) has zero heave, roll, pitch and unsprung
+    accelerations, the car sits on the ribbon at the double-track's (n, xi), and it rolls to the
+    outside (right wheels compressed more)."""
+    cf = read_car_file(CAR_FILE)
+    car = build_car(cf)
+    dt, aba = double_track.build(car), build(car, build_suspension(cf))
+    radius, v = 20.0, 12.5
+    fr = arc_frames(radius=radius)
+    m = len(fr.s)
+    xd = np.zeros((m, dt.nx))
+    xd[:, 0] = fr.s
+    xd[:, 1] = 0.2
+    xd[:, 2] = 0.02
+    xd[:, 3] = v
+    xd[:, 5] = v / (radius - 0.2)
+    xd[:, 6:10] = v / car.wheel_radius
+    col = collocation("radau", 3)
+    h = np.diff(fr.s) / v
+    xc = xd[:-1, None, :] + col.tau[None, 1:, None] * (xd[1:] - xd[:-1])[:, None, :]
+    u = np.column_stack([np.full(m - 1, 30.0), np.full(m - 1, 0.02 * car.steering_ratio)])
+    dt_traj = Trajectory(x=xd, xc=xc, zc=np.zeros((m - 1, 3, 2)), zn=np.zeros((m, 2)), u=u, h=h)
+    traj = dt_to_aba(dt_traj, fr, dt, aba, car, col)
+    frames = frame_matrix(fr)
+    for k in range(m):
+        ds, n = (float(c) for c in aba.track_position(traj.x[k], frames[k]))
+        assert abs(ds) < 1e-12 and np.isclose(n, 0.2)
+    assert np.allclose(traj.x[:, 3], fr.euler_zyx[:, 0] + 0.02, atol=0.05)  # yaw unwrapped (+ roll, pitch)
+    assert np.allclose(traj.x[:, I_OMEGA:], v / car.wheel_radius)
+    assert np.allclose(traj.xc[:, -1], traj.x[1:])
+    X = traj.xc.reshape(-1, aba.nx)
+    n_pts = X.shape[0]
+    roads = collocation_roads(fr, col, "interpolated")
+    x_dot, _ = aba.dynamics.map(n_pts)(X.T, np.zeros((0, n_pts)), np.repeat(u, 3, axis=0).T, roads,
+                                       np.tile(aba.param_values[:, None], (1, n_pts)))
+    assert np.abs(np.asarray(x_dot)[list(STATIC_ROWS)]).max() < 1e-4
+    z = traj.x[:, I_Z:I_Z + 4]
+    assert np.all(z[:, 1] > z[:, 0] + 0.002) and np.all(z[:, 3] > z[:, 2] + 0.002)  # 0.8 g: 3 mm front
