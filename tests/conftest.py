@@ -1,4 +1,4 @@
-"""Shared fixtures for the double-track physics and transcription tests.
+"""Shared fixtures: the double-track physics and transcription solves, and the demo result.
 
 Solves use casadi's SX virtual machine (`compile=False`, one thread), so the tests need no C compiler
 and leave no cache behind; solved sectors are cached per session so that the mesh-refinement,
@@ -102,3 +102,17 @@ def sector_solver(car):
     get.model = model
     get.ribbon = ribbon
     return get
+
+
+@pytest.fixture(scope="session")
+def demo60(tmp_path_factory) -> Path:
+    """The shipped demo solved through the CLI on 60 intervals (shared by the CLI, plot and report tests)."""
+    from typer.testing import CliRunner
+
+    from mltp.cli import app
+
+    out = tmp_path_factory.mktemp("demo60") / "short.h5"
+    result = CliRunner().invoke(app, ["solve", str(ROOT / "configs" / "demo.yaml"), "--nodes", "60",
+                                      "--out", str(out), "--quiet"])
+    assert result.exit_code == 0, result.output
+    return out

@@ -24,16 +24,8 @@ def invoke(*args):
     return result
 
 
-@pytest.fixture(scope="module")
-def solved(tmp_path_factory):
-    out = tmp_path_factory.mktemp("solve") / "short.h5"
-    result = invoke("solve", DEMO, "--nodes", 60, "--out", out, "--quiet")
-    return result, out
-
-
-def test_solve_short_sector_exit_0_and_contract(solved):
-    result, out = solved
-    assert result.exit_code == 0, result.output
+def test_solve_short_sector_exit_0_and_contract(demo60):
+    out = demo60  # solved through the CLI with exit code 0 (the fixture asserts it)
     checker = SHARED / "tools" / "check_h5_contract.py"
     if checker.is_file():
         proc = subprocess.run([sys.executable, str(checker), str(out), "dt"], capture_output=True, text=True)
@@ -49,8 +41,8 @@ def test_solve_short_sector_exit_0_and_contract(solved):
     assert not list(out.parent.glob("*.tmp.h5")), "temporary file left behind"
 
 
-def test_summary_csv_and_markdown(solved, tmp_path):
-    _, out = solved
+def test_summary_csv_and_markdown(demo60, tmp_path):
+    out = demo60
     csv_file = tmp_path / "s.csv"
     result = invoke("summary", out, "--csv", csv_file, "--markdown")
     assert result.exit_code == 0
@@ -77,8 +69,8 @@ def test_not_converged_exit_1_result_written(tmp_path):
         assert f["dt"].attrs["status"] == "Maximum_Iterations_Exceeded"
 
 
-def test_warm_start_from_file_converges_fast(solved, tmp_path):
-    _, source = solved
+def test_warm_start_from_file_converges_fast(demo60, tmp_path):
+    source = demo60
     out = tmp_path / "w.h5"
     result = invoke("solve", DEMO, "--nodes", 60, "--out", out, "--quiet", "--warm-start", source)
     assert result.exit_code == 0, result.output

@@ -23,12 +23,8 @@ PIXELS = (round(plots.FIGSIZE[1] * plots.DPI), round(plots.FIGSIZE[0] * plots.DP
 
 
 @pytest.fixture(scope="module")
-def solved(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("plots") / "short.h5"
-    result = CliRunner().invoke(app, ["solve", str(ROOT / "configs" / "demo.yaml"), "--nodes", "60",
-                                      "--out", str(out), "--quiet"])
-    assert result.exit_code == 0, result.output
-    return out
+def solved(demo60) -> Path:
+    return demo60
 
 
 @pytest.fixture(scope="module")

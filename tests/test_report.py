@@ -19,12 +19,8 @@ RESULT_FIGURES = 7  # track_map, track_map_zoom, velocities, inputs, tyre_loads,
 
 
 @pytest.fixture(scope="module")
-def solved(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report") / "short.h5"
-    result = CliRunner().invoke(app, ["solve", str(ROOT / "configs" / "demo.yaml"), "--nodes", "60",
-                                      "--out", str(out), "--quiet"])
-    assert result.exit_code == 0, result.output
-    return out
+def solved(demo60) -> Path:
+    return demo60
 
 
 @pytest.fixture(scope="module")
