@@ -10,9 +10,7 @@ import h5py
 import numpy as np
 import pytest
 from matplotlib.image import imread
-from typer.testing import CliRunner
 
-from mltp.cli import app
 from mltp.results import plots, trackplots
 from mltp.results.plots import (RESULT_FIGURES, plot_result, plot_sweep, read_runs, result_figures, slowest_window,
                                 sweep_parameters)

@@ -8,9 +8,7 @@ from pathlib import Path
 
 import h5py
 import pytest
-from typer.testing import CliRunner
 
-from mltp.cli import app
 from mltp.results.report import write_report
 
 ROOT = Path(__file__).resolve().parents[1]

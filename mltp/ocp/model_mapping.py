@@ -37,7 +37,7 @@ from mltp.ocp.collocation import Collocation
 from mltp.ocp.transcription import Trajectory, collocation_roads, road_vectors
 from mltp.track.frames import TrackFrames
 from mltp.vehicle.model import VehicleModel, frame_vector
-from mltp.vehicle.multibody_model import I_OMEGA, I_PITCH, I_ROLL, I_Z, I_ZDOT, STATIC_ROWS, place_chassis
+from mltp.vehicle.multibody_model import I_OMEGA, I_PITCH, I_ROLL, I_Z, STATIC_ROWS, place_chassis
 from mltp.vehicle.params import CarParams
 
 _NEWTON = {"abstol": 1e-8, "max_iter": 40, "error_on_fail": False}
@@ -198,7 +198,7 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road_mode) -
     roads = np.zeros((n_pts, 19))
     yaw_target = np.zeros(n_pts)
     for i in range(n_pts):
-        k, t_ = ks[i], taus[i]
+        k = ks[i]
         roads[i] = roads_n[0] if i == 0 else roads_c[k * d + (i - 1) % d]
         s, n, xi, vx, vy, r = (pts[i, idx[c]] for c in ("s", "n", "xi", "vx", "vy", "r"))
         if i == 0:

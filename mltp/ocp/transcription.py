@@ -344,7 +344,7 @@ def _rate_penalty_hessian(slices, objective, nu, N, closed):
 
 
 def _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, size):
-    N, nx = frames.n_intervals, model.nx
+    N = frames.n_intervals
     lbw, ubw = np.full(size, -np.inf), np.full(size, np.inf)
     S = model.state_scale
     lx = (model.state_lb - x_ref) / S  # (N+1, nx)

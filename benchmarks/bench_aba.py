@@ -1,0 +1,88 @@
+"""Benchmark: the multibody (ABA) model on the 2 km 3D sectors, warm-started from the double-track
+and cold (from the quasi-static centre-line guess), next to the double-track itself.
+
+Prints one line per solve:
+BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
+(`start=warm` includes the double-track solve and the mapping; `start=cold` is the multibody alone),
+with the time in function/derivative evaluations against the rest (linear solver, IPOPT).
+Usage: python benchmarks/bench_aba.py [--spacing 1.3] [--cold] [--tracks hillclimb,panorama]
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from mltp.config import load_run
+from mltp.ocp.collocation import collocation
+from mltp.ocp.warmstart import cold_trajectory
+from mltp.pipeline import _multibody, _stage, mesh_frames, setup_vector, solve_case
+from mltp.results.h5io import write_result
+from mltp.track.importers import import_bounds3d_csv, write_track_yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PANORAMA = ROOT.parent / "shared" / "data" / "tracks" / "tumrt-3d" / "mount_panorama_bounds_3d.csv"
+
+
+def _line(model, name, m, wall, start):
+    a = m.attrs
+    evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
+    print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
+          f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
+          f"start={start} lap_time_s={m.lap_time:.3f} eval_s={evals:.1f}", flush=True)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--spacing", type=float, default=1.3)
+    ap.add_argument("--cold", action="store_true", help="also solve the multibody from the centre-line guess")
+    ap.add_argument("--tracks", default="hillclimb,panorama")
+    ap.add_argument("--results", type=Path, default=None, help="folder for the HDF5 results")
+    args = ap.parse_args()
+    failed = False
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        tracks = {"hillclimb": ROOT / "tracks" / "hillclimb.yaml"}
+        if PANORAMA.is_file():
+            write_track_yaml(folder / "panorama_2000_4000.yaml",
+                             import_bounds3d_csv(PANORAMA, closed=True, s_from=2000.0, s_to=4000.0,
+                                                 name="panorama_2000_4000"))
+            tracks["panorama"] = folder / "panorama_2000_4000.yaml"
+        for key in args.tracks.split(","):
+            if key not in tracks:
+                print(f"note: track {key} unavailable, skipped", file=sys.stderr)
+                continue
+            cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
+                   "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0}}
+            path = folder / f"{key}.yaml"
+            path.write_text(yaml.safe_dump(cfg))
+            run = load_run(path)
+            t0 = time.perf_counter()
+            result = solve_case(run, model="aba")
+            wall = time.perf_counter() - t0
+            _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
+            _line("aba", run.ribbon.name, result.models["aba"], wall, "warm")
+            if args.results is not None:
+                write_result(args.results / f"{key}_aba.h5", result)
+            failed |= not result.converged
+            if args.cold:
+                aba = _multibody(run)
+                frames = mesh_frames(run)
+                col = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
+                t0 = time.perf_counter()
+                guess = cold_trajectory(aba, run.car, frames, col, run.settings.start.speed)
+                stage = _stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", None)
+                wall = time.perf_counter() - t0
+                print(f"BENCH model=aba track={run.ribbon.name} nodes={stage.tr.N + 1} variables="
+                      f"{stage.tr.n_variables} constraints={stage.tr.n_constraints} iterations="
+                      f"{stage.out.iterations} wall_s={wall:.1f} status={stage.out.status} start=cold "
+                      f"lap_time_s={float(stage.traj.h.sum()):.3f}", flush=True)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
