@@ -67,8 +67,8 @@ class _IpoptProgress:
 
 def _summary_table(rows: list[dict], title: str | None = None) -> Table:
     table = Table(title=title)
-    for col in ("model", "status", "sector time [s]", "nodes", "variables", "constraints", "iterations", "wall [s]"):
-        table.add_column(col, justify="right" if col not in ("model", "status") else "left")
+    for col in ("model", "status", "time (s)", "nodes", "vars", "cons", "iter", "wall (s)"):
+        table.add_column(col, justify="right" if col not in ("model", "status") else "left", no_wrap=True)
     for r in rows:
         style = "green" if r["status"] == "converged" else "red"
         table.add_row(r["model"], f"[{style}]{r['status']}[/]", f"{r['lap_time_s']:.3f}", str(r["nodes"]),
