@@ -112,7 +112,7 @@ class Transcription:
         )
 
 
-def _point_function(model: VehicleModel, h_scale: float) -> ca.Function:
+def _point_function(model: VehicleModel) -> ca.Function:
     """The nonlinear part of the residuals at one collocation point: (-h f / (S h_ref), alg / alg_scale).
 
     The collocation residual at point j is (p_k'(tau_j) - h f(x_j, z_j, u, road_j)) / (S h_ref); its
@@ -125,7 +125,9 @@ def _point_function(model: VehicleModel, h_scale: float) -> ca.Function:
     road, ref = ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("ref", nx)
     p = ca.SX.sym("p", len(model.param_names))
     f, alg = model.dynamics(ref + S * xt, zt * ca.DM(model.alg_scale), ut * ca.DM(model.control_scale), road, p)
-    res = ca.vertcat(-(ht * h_scale) * f / (S * h_scale), alg / ca.DM(model.alg_scale))
+    # -(h f) / (S h_ref) with h = h_ref * ht: h_ref cancels, so the function (and its compiled
+    # derivatives, cached on disk) is the same for every mesh of a car
+    res = ca.vertcat(-ht * f / S, alg / ca.DM(model.alg_scale))
     return ca.Function("point", [xt, zt, ut, ht, road, ref, p], [res])
 
 
@@ -160,7 +162,7 @@ def _interval_function(model: VehicleModel, col: Collocation, h_scale: float) ->
     """All residuals of interval k: the collocation equations (eq. 29) and DAE residuals at its points."""
     nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
     dc = d - 1 if col.ends_at_one else d
-    point = _point_function(model, h_scale)
+    point = _point_function(model)
     linear = _linear_function(model, col, h_scale)
     xt0, xtc, xt1 = ca.SX.sym("x0", nx), ca.SX.sym("xc", nx, dc), ca.SX.sym("x1", nx)
     zt, ut, ht = ca.SX.sym("z", nz, d), ca.SX.sym("u", nu), ca.SX.sym("h")
@@ -309,7 +311,7 @@ def _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N)
     rows_pt = k_of * n_int + j_of * (nx + nz)
     lam_pt = rows_pt[None, :] + np.arange(nx + nz)[:, None]
     ref_pt = np.where(last[:, None], x_ref[k_of + 1], x_ref[k_of]).T
-    point = _point_function(model, h_scale)
+    point = _point_function(model)
     pt_data = [ca.DM(roads_c), ca.DM(ref_pt)]
 
     v_nd = np.vstack([ix, izn, np.hstack([iu, iu[:, -1:]])])
