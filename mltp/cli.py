@@ -268,6 +268,33 @@ def report(
     out.print(str(path))
 
 
+@app.command()
+def kinematics(
+    car: Path = typer.Argument(..., help="car YAML with a suspension: section"),
+    out_dir: Path = typer.Option(Path("figures/kinematics"), "-o", "--out-dir", help="folder for the PNG figures"),
+) -> None:
+    """Suspension fit quality (eq. 2 cubics) and camber, steer/toe and spring length against travel."""
+    from mltp.results.kinematics_plots import kinematics_report
+
+    try:
+        rows, written = kinematics_report(car, out_dir)
+    except InputError as e:
+        _fail_input(e)
+    table = Table(title=f"{car}: suspension fit quality",
+                  caption="residual: cubic of eq. 2 - solved closure on the grid; closure error: max |F| there")
+    for col in ("corner", "coordinate", "max |residual|", "RMS residual", "closure error"):
+        table.add_column(col, justify="left" if col in ("corner", "coordinate") else "right", no_wrap=True)
+    scale = {"m": (1e6, "um"), "rad": (1e3, "mrad")}
+    for r in rows:
+        factor, unit = scale[r["unit"]]
+        table.add_row(r["corner"] + ("" if r["steered"] else " (z only)"), r["coordinate"],
+                      f"{factor * r['max_residual']:.3g} {unit}", f"{factor * r['rms_residual']:.3g} {unit}",
+                      f"{r['closure_error']:.1e}")
+    out.print(table)
+    for path in written:
+        out.print(str(path))
+
+
 @track_app.command("show")
 def track_show(
     track: Path = typer.Argument(..., help="track YAML"),

@@ -314,16 +314,16 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     periodic[[0, 1, 2, I_YAW]] = False
 
     def start_state(v0: float) -> dict:
-        """Node 0 of an open sector: forward speed v0 and no side slip, as the double-track's start
-        (its yaw rate and wheel speeds are free there too: pinning them made the start of the
-        double-track's solution, the ABA's initial guess, infeasible), and the suspension at rest
-        in its static travel under the downforce of v0 with no heave, roll or pitch rate: left
-        free, the start's suspension and chassis rates are energy the planner spends (it chose
-        travel rates of 20-40 m/s and the full 50 mm of rebound at node 0)."""
-        fixed = {I_VX: v0, I_VX + 1: 0.0, I_VX + 2: 0.0, I_VX + 3: 0.0, I_VX + 4: 0.0}
+        """Node 0 of an open sector, as the double-track's start: straight-line running at v0 (no
+        side slip, no yaw, heave, roll or pitch rate), the wheels rolling (omega = v0 / R) and the
+        suspension at rest in its static travel under the downforce of v0. Every start state left
+        free is energy the planner spends: free wheel speeds were spun up to 3,300 rad/s (1.7 MJ)
+        and fed back as front-wheel thrust; free travel rates reached 20-40 m/s."""
+        fixed = {I_VX: v0, I_VX + 1: 0.0, I_VX + 2: 0.0, I_VX + 3: 0.0, I_VX + 4: 0.0, I_VX + 5: 0.0}
         travel = static(float(v0))[I_Z:I_Z + 4]
         fixed.update({I_Z + k: float(travel[k]) for k in range(4)})
         fixed.update({I_ZDOT + k: 0.0 for k in range(4)})
+        fixed.update({I_OMEGA + k: v0 / car.wheel_radius for k in range(4)})
         return fixed
 
     def initial_guess(frames, v, kappa, ax_guess):
