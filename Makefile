@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench regress clean
+.PHONY: demo test bench bench-aba bench-sweep regress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -20,6 +20,15 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dt.py
+
+bench-aba: $(STAMP)
+	$(BIN)/python benchmarks/bench_aba.py
+
+bench-sweep: $(STAMP)
+	$(BIN)/python benchmarks/bench_sweep.py
+
+regress: $(STAMP)
+	$(BIN)/mltp regress tests/regression/baselines.yaml
 
 clean:
 	rm -rf results build *.egg-info
