@@ -356,7 +356,7 @@ def _variable_bounds(model, frames, start, slices, x_ref, dc, d, h_scale, size):
     lbw[slices["xc"]] = np.repeat(lx[:-1], dc, axis=0).ravel()
     ubw[slices["xc"]] = np.repeat(ux[:-1], dc, axis=0).ravel()
     if not frames.closed:  # open sector: straight-line running at the start speed
-        for i, value in model.start_state(start.speed).items():
+        for i, value in model.start_state(start.speed, x_ref[0]).items():
             lx[0, i] = ux[0, i] = (value - x_ref[0, i]) / S[i]
     lbw[slices["x"]], ubw[slices["x"]] = lx.ravel(), ux.ravel()
     lbw[slices["u"]] = np.tile(model.control_lb / model.control_scale, N)

@@ -195,7 +195,7 @@ def build(car: CarParams) -> VehicleModel:
         periodic=np.array([name != "s" for name in STATES]),
         # straight-line running at v0: no sideslip or yaw rate, wheels rolling (omega = v0 / R); left free,
         # the wheels' spin energy is free energy the optimiser dumps into the car at the start
-        start_state=lambda v0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0, STATES.index("r"): 0.0,
+        start_state=lambda v0, x_ref0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0, STATES.index("r"): 0.0,
                                 **{STATES.index(f"omega_{c}"): v0 / car.wheel_radius for c in ("fl", "fr", "rl", "rr")}},
         initial_guess=initial_guess,
     )

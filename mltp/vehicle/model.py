@@ -67,7 +67,7 @@ class VehicleModel:
     output_extra_names: tuple[str, ...]
     output_extra_units: tuple[str, ...]
     periodic: np.ndarray  # bool mask of the states equal at the first and last node of a closed lap
-    start_state: Callable = field(repr=False)  # v0 -> {state index: value} fixed at node 0 of open sectors
+    start_state: Callable = field(repr=False)  # (v0, x_ref0) -> {state index: value} fixed at node 0 of open sectors
     initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax) -> (X, Z, U) physical
 
     @property

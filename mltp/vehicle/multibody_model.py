@@ -313,15 +313,21 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     periodic = np.ones(N_STATES, dtype=bool)
     periodic[[0, 1, 2, I_YAW]] = False
 
-    def start_state(v0: float) -> dict:
+    def start_state(v0: float, x_ref0: np.ndarray) -> dict:
         """Node 0 of an open sector, as the double-track's start: straight-line running at v0 (no
         side slip, no yaw, heave, roll or pitch rate), the wheels rolling (omega = v0 / R) and the
-        suspension at rest in its static travel under the downforce of v0. Every start state left
-        free is energy the planner spends: free wheel speeds were spun up to 3,300 rad/s (1.7 MJ)
-        and fed back as front-wheel thrust; free travel rates reached 20-40 m/s."""
+        car at rest on its suspension under the downforce of v0: static travel, and ride height,
+        pitch and roll of the static solve over the road of node 0 (`x_ref0`, its reference).
+        Every start state left free is energy the planner spends: free wheel speeds were spun up to
+        3,300 rad/s (1.7 MJ) and fed back as front-wheel thrust, free travel rates reached 20-40 m/s,
+        a free ride height lifted the front wheels off at node 0. The height pin is exact on an
+        unbanked start (with banking it is off by n sin(bank) for a start off the centre line)."""
+        st, st_ref = static(float(v0)), static(0.0)
         fixed = {I_VX: v0, I_VX + 1: 0.0, I_VX + 2: 0.0, I_VX + 3: 0.0, I_VX + 4: 0.0, I_VX + 5: 0.0}
-        travel = static(float(v0))[I_Z:I_Z + 4]
-        fixed.update({I_Z + k: float(travel[k]) for k in range(4)})
+        fixed[2] = float(x_ref0[2] + st[2] - st_ref[2])
+        fixed[I_PITCH] = float(x_ref0[I_PITCH] + st[I_PITCH])
+        fixed[I_ROLL] = float(x_ref0[I_ROLL] + st[I_ROLL])
+        fixed.update({I_Z + k: float(st[I_Z + k]) for k in range(4)})
         fixed.update({I_ZDOT + k: 0.0 for k in range(4)})
         fixed.update({I_OMEGA + k: v0 / car.wheel_radius for k in range(4)})
         return fixed
