@@ -40,7 +40,7 @@ from mltp.vehicle.model import VehicleModel, frame_vector
 from mltp.vehicle.multibody_model import I_OMEGA, I_PITCH, I_ROLL, I_Z, STATIC_ROWS, place_chassis
 from mltp.vehicle.params import CarParams
 
-_NEWTON = {"abstol": 1e-8, "max_iter": 40, "error_on_fail": False}
+_NEWTON = {"abstol": 1e-8, "max_iter": 40, "error_on_fail": False, "show_eval_warnings": False}
 #: A point's equilibrium counts when its accelerations (rows STATIC_ROWS) are below this [m/s^2, rad/s^2].
 BALANCE_TOL = 1e-5
 
