@@ -111,20 +111,6 @@ def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
     return opts
 
 
-def build_solver(tr: Transcription, settings: SolverSettings, warm: bool = False,
-                 progress: Callable[[IterationInfo], None] | None = None):
-    opts = ipopt_options(settings, warm)
-    opts["hess_lag"] = lagrangian_hessian(tr, settings.threads, settings.compile)
-    opts["jac_g"] = constraint_jacobian(tr, settings.threads, settings.compile)
-    callback = None
-    if progress is not None:
-        callback = _ProgressCallback(tr.n_variables, tr.n_constraints, tr.nlp["p"].numel(), tr.lbg, tr.ubg,
-                                     progress)
-        opts["iteration_callback"] = callback
-    solver = ca.nlpsol("mltp", "ipopt", tr.nlp, opts)
-    return solver, callback
-
-
 class Solver:
     """IPOPT for one NLP, built once and re-solved for any start point and parameter vector p.
 
