@@ -61,9 +61,9 @@ def main() -> int:
                   f"constraints={m.n_constraints} iterations={m.iterations} wall_s={statistics.median(walls):.1f} "
                   f"status={m.status} lap_time_s={m.lap_time:.3f}")
             evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
-            print(f"  time: ipopt total {a.get('time_total_s', float('nan')):.1f} s, function/derivative "
-                  f"evaluations {evals:.1f} s (jac_g {a.get('time_nlp_jac_g_s', 0):.1f}, hess_l "
-                  f"{a.get('time_nlp_hess_l_s', 0):.1f}), linear solver and IPOPT internals the rest")
+            print(f"  time: solve {m.solve_wall_s:.1f} s, of which function/derivative evaluations {evals:.1f} s "
+                  f"(jac_g {a.get('time_nlp_jac_g_s', 0):.1f}, hess_l {a.get('time_nlp_hess_l_s', 0):.1f}); "
+                  f"the rest is the linear solver (MUMPS) and IPOPT", flush=True)
             failed |= m.status != "converged"
     return 1 if failed else 0
 
