@@ -45,7 +45,7 @@ powertrain:
 tyre:
   Fz0_N: 700.0
   longitudinal: {pCx1: 1.60, pDx1: 1.65, pDx2: -0.10, pDx3: 2.0, pEx1: 0.30, pKx1: 18.0, pKx3: -0.20}
-  lateral: {pCy1: 1.45, pDy1: 1.60, pDy2: -0.12, pDy3: 3.0, pEy1: -0.20, pKy1: 24.0, pKy2: 1.8, pVy3: 0.25}
+  lateral: {pCy1: 1.45, pDy1: 1.60, pDy2: -0.12, pDy3: 3.0, pEy1: -0.20, pKy1: 67.0, pKy2: 5.0, pVy3: 0.25}
   combined: {rBx1: 12.0, rBx2: 10.0, rCx1: 1.05, rBy1: 10.0, rBy2: 8.0, rCy1: 1.05}
 # Double-wishbone corners of the multibody (aba) model, self-authored schematic geometry consistent
 # with the figures above (wheel centres at (a, +-t/2, R) and (-b, +-t/2, R)); design frame: origin on

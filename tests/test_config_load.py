@@ -76,7 +76,7 @@ def test_fsae_car_gives_si_params_with_angles_in_radians():
     assert (car.brake_balance, car.aero_balance) == (0.60, 0.45)
     assert car.max_power == 80000.0
     assert car.tyre.Fz0 == 700.0
-    assert (car.tyre.pKy1, car.tyre.pDx1, car.tyre.rCy1) == (24.0, 1.65, 1.05)
+    assert (car.tyre.pKy1, car.tyre.pDx1, car.tyre.rCy1) == (67.0, 1.65, 1.05)
     assert all(isinstance(getattr(car, name), (float, str, type(car.tyre))) for name in car_field_names())
 
 

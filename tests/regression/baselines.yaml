@@ -4,11 +4,11 @@ cases:
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=40, mesh.spacing_m=null]
   model: dt
-  expected_s: 9.075801
+  expected_s: 8.785827
   tolerance_s: 0.001
 - name: short-dt-60-brakes-0.65
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=60, mesh.spacing_m=null, car.brakes.balance=0.65]
   model: dt
-  expected_s: 9.112249
+  expected_s: 8.826298
   tolerance_s: 0.001
