@@ -35,7 +35,9 @@ import numpy as np
 
 from mltp.ocp.collocation import Collocation
 from mltp.ocp.transcription import Trajectory, collocation_roads, road_vectors
+from mltp.spatial.so3 import Rx, Ry, Rz
 from mltp.track.frames import TrackFrames
+from mltp.track.ribbon import euler_zyx_to_rotation
 from mltp.vehicle.model import VehicleModel, frame_vector
 from mltp.vehicle.multibody_model import I_OMEGA, I_PITCH, I_ROLL, I_Z, STATIC_ROWS, place_chassis
 from mltp.vehicle.params import CarParams
@@ -71,7 +73,7 @@ def _static_mapping(dt_traj, frames, dt_model, aba_model, colloc) -> Trajectory:
     for k in range(m):
         R, o = frames.rotation[k], frames.origin[k]
         rel = R.T @ (x_static[k, 0:3] - o)
-        R_rel = R.T @ _rot_zyx(x_static[k, 3:6])  # static pitch and roll over the road
+        R_rel = R.T @ euler_zyx_to_rotation(x_static[k, 3:6])  # static pitch and roll over the road
         static = np.zeros(aba_model.nx)
         static[2] = rel[2]
         static[I_PITCH] = -np.arcsin(np.clip(R_rel[2, 0], -1.0, 1.0))
@@ -142,21 +144,6 @@ def _point_frame(point, tangent, road):
     return R, point - np.dot(point - o_p, z) * z
 
 
-def _rz(a):
-    c, s = ca.cos(a), ca.sin(a)
-    return ca.blockcat([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
-def _ry(a):
-    c, s = ca.cos(a), ca.sin(a)
-    return ca.blockcat([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
-def _rx(a):
-    c, s = ca.cos(a), ca.sin(a)
-    return ca.blockcat([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-
 def _state_function(aba_model: VehicleModel) -> ca.Function:
     """(y, data) -> ABA state (24), y = (height over the plane, pitch, roll relative to the point
     frame, travel (4)); data = R_c (9, column-major), o_c, (n, xi), v_c (3), w_c (3), wheel speeds
@@ -165,8 +152,8 @@ def _state_function(aba_model: VehicleModel) -> ca.Function:
     Rc, oc = ca.reshape(data[0:9], 3, 3), data[9:12]
     n, xi, v_c, w_c = data[12], data[13], data[14:17], data[17:20]
     omega, zdot = data[20:24], data[24:28]
-    R_rel = _ry(y[1]) @ _rx(y[2])
-    R_gb = Rc @ _rz(xi) @ R_rel
+    R_rel = Ry(y[1]) @ Rx(y[2])
+    R_gb = Rc @ Rz(xi) @ R_rel
     d_gb = oc + n * Rc[:, 1] + y[0] * Rc[:, 2]
     phi = ca.vertcat(ca.atan2(R_gb[1, 0], R_gb[0, 0]), -ca.asin(R_gb[2, 0]), ca.atan2(R_gb[2, 1], R_gb[2, 2]))
     x = ca.vertcat(d_gb, phi, R_rel.T @ v_c, R_rel.T @ w_c, y[3:7], zdot, omega)
@@ -224,7 +211,7 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road_mode) -
     solver, residual = _balance_solver(aba_model, state)
     ref0 = np.asarray(aba_model.reference(frame_vector(frames.s[0], frames.origin[0], frames.rotation[0]))).ravel()
     R0 = frames.rotation[0]
-    R_rel0 = R0.T @ _rot_zyx(ref0[3:6])
+    R_rel0 = R0.T @ euler_zyx_to_rotation(ref0[3:6])
     y_start = np.r_[(R0.T @ (ref0[0:3] - frames.origin[0]))[2], -np.arcsin(np.clip(R_rel0[2, 0], -1, 1)),
                     np.arctan2(R_rel0[2, 1], R_rel0[2, 2]), ref0[I_Z:I_Z + 4]]
     data = base.copy()
@@ -252,12 +239,3 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road_mode) -
     m = N + 1
     return Trajectory(x=x_nodes, xc=xc, zc=np.zeros((N, d, 0)), zn=np.zeros((m, 0)), u=dt_traj.u.copy(),
                       h=dt_traj.h.copy())
-
-
-def _rot_zyx(phi: np.ndarray) -> np.ndarray:
-    cy, sy, cp, sp, cr, sr = (f(a) for a in phi for f in (np.cos, np.sin))
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])

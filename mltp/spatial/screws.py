@@ -11,31 +11,18 @@ import numpy as np
 from mltp.spatial.se3 import SE3, Ad_inv, ad
 from mltp.spatial.so3 import Rx, Ry, Rz, hat
 
-#: Screws of the six coordinates q_bh = (d_bh; Theta_bh), Euler ZXY (paper eq. 1).
-Y_BH: tuple[np.ndarray, ...] = tuple(
-    np.array(y, dtype=float)
-    for y in (
-        (1, 0, 0, 0, 0, 0),
-        (0, 1, 0, 0, 0, 0),
-        (0, 0, 1, 0, 0, 0),
-        (0, 0, 0, 0, 0, 1),
-        (0, 0, 0, 1, 0, 0),
-        (0, 0, 0, 0, 1, 0),
-    )
-)
+def _unit_screws(order: tuple[int, ...]) -> tuple[np.ndarray, ...]:
+    """Unit screws e_i of R^6 (V = (v; w)) in the order of the coordinates they belong to."""
+    return tuple(np.eye(6)[i] for i in order)
 
-#: Screws of the six coordinates q_gb = (d_gb; Phi_gb), Euler ZYX (paper eq. 22).
-Y_GB: tuple[np.ndarray, ...] = tuple(
-    np.array(y, dtype=float)
-    for y in (
-        (1, 0, 0, 0, 0, 0),
-        (0, 1, 0, 0, 0, 0),
-        (0, 0, 1, 0, 0, 0),
-        (0, 0, 0, 0, 0, 1),
-        (0, 0, 0, 0, 1, 0),
-        (0, 0, 0, 1, 0, 0),
-    )
-)
+
+#: Screws of the six coordinates q_bh = (d_bh; Theta_bh), Euler ZXY (paper eq. 1): x, y, z, then
+#: rotations about z, x, y.
+Y_BH: tuple[np.ndarray, ...] = _unit_screws((0, 1, 2, 5, 3, 4))
+
+#: Screws of the six coordinates q_gb = (d_gb; Phi_gb), Euler ZYX (paper eq. 22): x, y, z, then
+#: rotations about z, y, x.
+Y_GB: tuple[np.ndarray, ...] = _unit_screws((0, 1, 2, 5, 4, 3))
 
 _AXIS_ROTATIONS = (Rx, Ry, Rz)
 

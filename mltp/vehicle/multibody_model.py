@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from mltp.spatial import Ad_star
+from mltp.track.ribbon import euler_zyx_to_rotation
 from mltp.vehicle.contact import ContactForces, TyreContact, tyre_contact
 from mltp.vehicle.double_track import EXTRA as DT_EXTRA
 from mltp.vehicle.double_track import EXTRA_UNITS as DT_EXTRA_UNITS
@@ -217,11 +218,6 @@ def euler_zyx(R: np.ndarray) -> np.ndarray:
                      np.arctan2(R[2, 1], R[2, 2])])
 
 
-def _rz(a: float) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def place_chassis(R_gs, o, yaw_s, omega_s, n, xi, vx, vy, r, static) -> np.ndarray:
     """Chassis states (12: d_gb, Phi_gb, V_gb) of a car at (n, xi) on the road frame (R_gs, o)
     moving with (vx, vy, r) in the car frame {C} = {S} rotated by xi about z_s.
@@ -233,7 +229,7 @@ def place_chassis(R_gs, o, yaw_s, omega_s, n, xi, vx, vy, r, static) -> np.ndarr
     about z, with s_dot = (vx cos xi - vy sin xi) / (1 - n omega_z); the CoM has no normal speed.
     """
     R_rel = np.asarray(_rot_static(static))
-    R_gb = R_gs @ _rz(xi) @ R_rel
+    R_gb = R_gs @ euler_zyx_to_rotation(np.array([xi, 0.0, 0.0])) @ R_rel
     d_gb = o + n * R_gs[:, 1] + static[2] * R_gs[:, 2]
     phi = euler_zyx(R_gb)
     target = yaw_s + xi
