@@ -24,21 +24,10 @@ from mltp.config import (
 from mltp.ocp.settings import RunSettings
 from mltp.track.ribbon import Ribbon
 from mltp.vehicle.params import SETUP_PARAMETERS, car_field_names
+from test_config_errors import TRACK_YAML  # an open sector of 8 samples on y = 0.002 x^2 (about 71 m)
 
 REPO = Path(__file__).resolve().parents[1]
 FSAE = REPO / "cars" / "fsae.yaml"
-
-# An open sector of 8 samples on the parabola y = 0.002 x^2 (about 71 m long).
-TRACK_YAML = """\
-name: parabola
-closed: false
-description: "test sector"
-centerline:
-  x_m: [0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0]
-  y_m: [0.0, 0.2, 0.8, 1.8, 3.2, 5.0, 7.2, 9.8]
-  width_left_m: [4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0]
-  width_right_m: [4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0, 4.0]
-"""
 
 FULL_RUN_YAML = """\
 car: ../cars/fsae.yaml

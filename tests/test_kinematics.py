@@ -7,22 +7,14 @@ from pathlib import Path
 import pytest
 import yaml
 from matplotlib.image import imread
-from typer.testing import CliRunner
 
-from mltp.cli import app
 from mltp.results.kinematics_plots import COORDINATES, KINEMATICS_FIGURES, kinematics_report
 from mltp.results.plots import DPI, FIGSIZE
+from test_cli import invoke
 from test_suspension_fit import DELTA, FRONT_LEFT, Z
 
 ROOT = Path(__file__).resolve().parents[1]
 FSAE = ROOT / "cars" / "fsae.yaml"
-runner = CliRunner()
-
-
-def invoke(*args):
-    result = runner.invoke(app, [str(a) for a in args])
-    assert "Traceback" not in result.output
-    return result
 
 
 def _car(tmp_path: Path, edit) -> Path:
