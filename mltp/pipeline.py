@@ -69,11 +69,10 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
-           multipliers: tuple | None = None) -> StageOutput:
+           primal_warm: bool = False) -> StageOutput:
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
-    lam_w, lam_g = multipliers if multipliers is not None else (None, None)
-    out = solve(tr, tr.pack(guess), p, settings.solver, lam_w0=lam_w, lam_g0=lam_g, progress=report)
+    out = solve(tr, tr.pack(guess), p, settings.solver, primal_warm=primal_warm, progress=report)
     return StageOutput(tr, out, tr.unpack(out.w))
 
 
@@ -221,7 +220,7 @@ def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
     guess = dt_to_aba(dt_stage.traj, frames, dt, aba, run.car, col, balance=settings.mesh.scheme == "radau",
                       road=settings.mesh.road)
     p = setup_vector(run.car)
-    stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress)
+    stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
     return _model_result(aba, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
                          settings, "dt", sens)

@@ -144,10 +144,19 @@ class Solver:
         return self._instances[warm]
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
-              lam_g0: np.ndarray | None = None,
+              lam_g0: np.ndarray | None = None, primal_warm: bool = False,
               progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
-        """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used."""
+        """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used.
+
+        `primal_warm=True` without multipliers takes the warm-start options with zero multipliers:
+        for a start close to the optimum but with no duals (the multibody from the mapped
+        double-track), IPOPT then keeps the start instead of pushing it 1e-2 into the bounds and
+        re-estimating the duals by least squares, whose large, wrong values needed Hessian
+        regularisation of 1e3-1e4 and drove the barrier parameter up to 1e2 (measured on Mount
+        Panorama at 5 m: 76 iterations instead of 497)."""
         pb = self.problem
+        if primal_warm and lam_g0 is None:
+            lam_g0 = np.zeros(len(pb.lbg))
         warm = lam_g0 is not None
         solver, callback, forward = self._instance(warm)
         callback.restart(pb.lbg, pb.ubg)
@@ -185,7 +194,8 @@ class _Forward:
 
 
 def solve(tr: Transcription, w0: np.ndarray, p: np.ndarray, settings: SolverSettings, *,
-          lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None,
+          lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None, primal_warm: bool = False,
           progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
     """One solve with a solver built for it (see `Solver` to re-solve without rebuilding)."""
-    return Solver(tr, settings).solve(w0, p, lam_w0=lam_w0, lam_g0=lam_g0, progress=progress)
+    return Solver(tr, settings).solve(w0, p, lam_w0=lam_w0, lam_g0=lam_g0, primal_warm=primal_warm,
+                                      progress=progress)
