@@ -8,7 +8,9 @@ default. `--warm-start FILE.h5` resamples an earlier solution instead.
 
 `--model aba` solves the double-track first, maps its solution node by node onto the multibody
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
-travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result.
+travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result. With
+`--warm-start FILE.h5` the double-track starts from the file's /dt and the multibody from its /aba
+when the file has one on the same mesh (else from the mapping).
 """
 from __future__ import annotations
 
@@ -205,25 +207,51 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, dt.param_names)
     result.models["dt"] = _model_result(dt, stage, p, time.perf_counter() - t0, info, run.settings, source, sens)
     if name == "aba":
-        result.models["aba"] = _solve_multibody(run, frames, dt, stage, progress)
+        earlier = _earlier_solution(warm_start, "aba")
+        if earlier is not None and not _same_mesh(earlier[1], frames.s):
+            earlier = None  # resampled onto another mesh it started worse than the mapping (283 vs 41 iterations)
+        result.models["aba"] = _solve_multibody(run, frames, dt, stage, progress, earlier,
+                                                f"{warm_start}:/aba" if earlier is not None else "dt")
     return result
 
 
+def _earlier_solution(path: Path | None, model: str) -> tuple[Trajectory, np.ndarray, Collocation] | None:
+    """`model`'s trajectory in an earlier result file, or None when there is no file or no such group."""
+    if path is None:
+        return None
+    try:
+        return read_trajectory(path, model)
+    except KeyError:
+        return None
+
+
+def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
+    return s_old.shape == s_new.shape and bool(np.allclose(s_old, s_new, rtol=0.0, atol=1e-9))
+
+
 def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
-                     progress: Progress | None) -> ModelResult:
-    """The multibody NLP on the double-track's mesh, started from the double-track solution mapped
-    node by node (quasi-static suspension, pitch and roll balanced at every collocation point)."""
+                     progress: Progress | None, earlier: tuple[Trajectory, np.ndarray, Collocation] | None,
+                     source: str) -> ModelResult:
+    """The multibody NLP on the double-track's mesh, started from an earlier multibody solution on
+    the same mesh (`--warm-start` of a file with an /aba group: 5 iterations instead of 43 after a
+    brake-balance change on the demo at N = 40), else from the
+    double-track solution mapped node by node (quasi-static suspension, pitch and roll balanced at
+    every collocation point). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
     t0 = time.perf_counter()
     aba = _multibody(run)
     settings = run.settings
     col = collocation(settings.mesh.scheme, settings.mesh.degree)
-    guess = dt_to_aba(dt_stage.traj, frames, dt, aba, run.car, col, balance=settings.mesh.scheme == "radau",
-                      road=settings.mesh.road)
+    if earlier is not None:
+        traj, s_old, col_old = earlier
+        guess = resample(traj, s_old, col_old, frames.s, col)  # the identity on the same mesh and scheme
+    else:
+        guess = dt_to_aba(dt_stage.traj, frames, dt, aba, run.car, col, balance=settings.mesh.scheme == "radau",
+                          road=settings.mesh.road)
     p = setup_vector(run.car)
     stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
     return _model_result(aba, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
-                         settings, "dt", sens)
+                         settings, source, sens)
 
 
 def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p: np.ndarray, opt: Optimize,

@@ -54,14 +54,15 @@ def resample(traj: Trajectory, s_old: np.ndarray, col_old: Collocation, s_new: n
     sc_new = collocation_arc_lengths(s_new, col_new)
     N, d = len(s_new) - 1, col_new.degree
     s_all = np.concatenate([s_old, sc_old])
-    x_all = np.vstack([traj.x, traj.xc.reshape(-1, traj.x.shape[1])])
-    z_all = np.vstack([traj.zn, traj.zc.reshape(-1, traj.zn.shape[1])])
+    nx, nz = traj.x.shape[1], traj.zn.shape[1]
+    x_all = np.vstack([traj.x, traj.xc.reshape(len(sc_old), nx)])
+    z_all = np.vstack([traj.zn, traj.zc.reshape(len(sc_old), nz)])
     mid_old, mid_new = 0.5 * (s_old[:-1] + s_old[1:]), 0.5 * (s_new[:-1] + s_new[1:])
     dt_ds = traj.h / np.diff(s_old)
     return Trajectory(
         x=_interp_columns(s_new, s_all, x_all),
-        xc=_interp_columns(sc_new.ravel(), s_all, x_all).reshape(N, d, -1),
-        zc=_interp_columns(sc_new.ravel(), s_all, z_all).reshape(N, d, -1),
+        xc=_interp_columns(sc_new.ravel(), s_all, x_all).reshape(N, d, nx),
+        zc=_interp_columns(sc_new.ravel(), s_all, z_all).reshape(N, d, nz),
         zn=_interp_columns(s_new, s_all, z_all),
         u=_interp_columns(mid_new, mid_old, traj.u),
         h=np.interp(mid_new, mid_old, dt_ds) * np.diff(s_new),

@@ -1,0 +1,143 @@
+"""The multibody (ABA) model end to end: `mltp solve --model aba` on the shipped demo sector, the
+result contract for both models, the warm start from an earlier /aba solution, and a re-simulation of
+the optimal controls with an independent stiff integrator (the collocation must converge to the ODE)."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import casadi as ca
+import h5py
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from mltp.config import load_run
+from mltp.ocp.transcription import collocation_roads, road_vectors
+from mltp.pipeline import _multibody, mesh_frames, setup_vector
+from mltp.results.h5io import read_trajectory
+from mltp.vehicle import double_track
+from test_cli import DEMO, SHARED, invoke
+
+#: the short sector on a uniform mesh (the demo's curvature placement would move the nodes with N)
+UNIFORM = ["--set", "mesh.placement=uniform"]
+
+
+@pytest.fixture(scope="module")
+def aba_results(tmp_path_factory):
+    """The demo solved with --model aba at N = 40 and N = 80 (uniform), through the command line."""
+    folder = tmp_path_factory.mktemp("aba")
+    out = {}
+    for N in (40, 80):
+        out[N] = folder / f"short_aba_{N}.h5"
+        result = invoke("solve", DEMO, "--model", "aba", "--nodes", N, "--out", out[N], "--quiet", *UNIFORM)
+        assert result.exit_code == 0, result.output
+    return out
+
+
+@pytest.mark.slow
+def test_solve_aba_writes_both_models_to_the_contract(aba_results):
+    out = aba_results[40]
+    checker = SHARED / "tools" / "check_h5_contract.py"
+    if checker.is_file():
+        proc = subprocess.run([sys.executable, str(checker), str(out), "dt", "aba"], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+    with h5py.File(out) as f:
+        dt, aba = f["dt"], f["aba"]
+        assert dt.attrs["status"] == "converged" and aba.attrs["status"] == "converged"
+        assert aba.attrs["nodes"] == dt.attrs["nodes"] == 41
+        assert aba.attrs["warm_started_from"] == "dt"
+        assert aba["states"].shape == (41, 24)
+        # the same car on the same sector: the multibody adds suspension and load-transfer dynamics,
+        # which the paper found worth 2.2 % on its sector; more than 5 % apart would be a modelling error
+        assert abs(aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0) < 0.05
+        assert abs(aba["vx"][0] - 15.0) < 1e-9  # the configured start speed
+        assert aba["tyres/Fz"][()].min() >= 0.0  # the penalty force stays >= 0 at the nodes
+    # over the sector the tyres carry what the double-track's carry: the time average of the total
+    # vertical load is the weight and downforce plus m times the road-normal acceleration (crest, dip,
+    # banking), which the two solutions share up to their speed profiles. Averaged with the collocation
+    # quadrature (the points where the dynamics hold): measured 4875 N against 4990 N at N = 40 and 80.
+    # (The node values alone are biased while h is longer than the wheel-hop period: 4280 N at N = 40.)
+    run = _run(40)
+    dt_mean, aba_mean = (_mean_total_load(out, run, m) for m in ("dt", "aba"))
+    assert aba_mean == pytest.approx(dt_mean, rel=0.05)
+
+
+def _run(N: int):
+    return load_run(DEMO, ["mesh.placement=uniform", f"mesh.nodes={N}", "mesh.spacing_m=null"])
+
+
+def _mean_total_load(path, run, name: str) -> float:
+    """Time average of the four tyres' F_z over the sector by the collocation quadrature
+    (weights b_j = integral of the Lagrange basis of point j over [0, 1])."""
+    frames = mesh_frames(run)
+    traj, _, col = read_trajectory(path, name)
+    model = _multibody(run) if name == "aba" else double_track.build(run.car)
+    N, d = frames.n_intervals, col.degree
+    tau = col.tau[1:]
+    b = np.array([np.polyval(np.polyint(np.polyfit(tau, np.eye(d)[j], d - 1)), 1.0) for j in range(d)])
+    roads = collocation_roads(frames, col, run.settings.mesh.road)
+    p = setup_vector(run.car)
+    out = model.outputs.map(N * d)(traj.xc.reshape(N * d, -1).T, traj.zc.reshape(N * d, -1).T,
+                                   np.repeat(traj.u, d, axis=0).T, roads, np.tile(p[:, None], (1, N * d)))
+    fz = np.asarray(out[4]).sum(axis=0).reshape(N, d)
+    return float((traj.h[:, None] * b[None, :] * fz).sum() / traj.h.sum())
+
+
+@pytest.mark.slow
+def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
+    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody (5 iterations
+    measured, 43 from the mapped double-track)."""
+    out = tmp_path / "warm.h5"
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 40, "--out", out, "--quiet", *UNIFORM,
+                    "--warm-start", aba_results[40], "--set", "car.brakes.balance=0.62")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        aba = f["aba"]
+        assert aba.attrs["status"] == "converged"
+        assert aba.attrs["warm_started_from"] == f"{aba_results[40]}:/aba"
+        assert aba.attrs["iterations"] <= 15
+
+
+def _local_defects(path, N: int) -> np.ndarray:
+    """Each interval re-integrated from its collocation node with the optimal control (constant) and the
+    road data linear in time (as the 'interpolated' transcription has them), scipy's Radau at rtol 1e-9:
+    (end state - next node) / state scale, intervals 1..N-1 (interval 0 holds the pinned start's
+    wheel spin-up layer, see test_transcription)."""
+    run = _run(N)
+    frames = mesh_frames(run)
+    traj, s, _ = read_trajectory(path, "aba")
+    np.testing.assert_allclose(s, frames.s, atol=1e-9)
+    model, p = _multibody(run), setup_vector(run.car)
+    x, u, r = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu), ca.SX.sym("r", road_vectors(frames).shape[1])
+    xdot = model.dynamics(x, ca.SX(0, 1), u, r, p)[0]
+    f = ca.Function("f", [x, u, r], [xdot])
+    jac = ca.Function("J", [x, u, r], [ca.jacobian(xdot, x)])
+    road = road_vectors(frames)
+    defects = []
+    for k in range(1, N):
+        h, uk = traj.h[k], traj.u[k]
+
+        def rd(t, k=k, h=h):
+            return road[k] + t / h * (road[k + 1] - road[k])
+
+        res = solve_ivp(lambda t, y: np.asarray(f(y, uk, rd(t))).ravel(), (0.0, h), traj.x[k], method="Radau",
+                        jac=lambda t, y: np.asarray(jac(y, uk, rd(t))), rtol=1e-9, atol=1e-9 * model.state_scale)
+        assert res.success, res.message
+        defects.append((res.y[:, -1] - traj.x[k + 1]) / model.state_scale)
+    return np.abs(np.array(defects))
+
+
+@pytest.mark.slow
+def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
+    """Halving h must shrink the local defects: Radau IIA (3 stages) has order 5 at the nodes for smooth
+    ODEs, but h (~0.1 s at N = 40) is longer than the wheel-hop and wheel-spin time constants (7 ms,
+    1-3 ms), so the stiff states converge at the stage order or less. Measured from N = 40 to 80: rms
+    of all states 6.5x; the chassis' planar pose (x, y, yaw) 65x, 40x, 25x. Required: rms >= 4x, planar
+    pose >= 16x (order 4), and the planar position within 0.3 m of the ODE at N = 80."""
+    e40, e80 = (_local_defects(aba_results[N], N) for N in (40, 80))
+    rms40, rms80 = np.sqrt(np.mean(e40**2)), np.sqrt(np.mean(e80**2))
+    assert rms40 / rms80 >= 4.0, (rms40, rms80)
+    for i in (0, 1, 3):  # x_gb, y_gb, yaw_gb
+        assert e40[:, i].max() / e80[:, i].max() >= 16.0, (i, e40[:, i].max(), e80[:, i].max())
+    assert e80[:, 0:2].max() * 2.0 < 0.3  # state scale of x, y: 2 m
