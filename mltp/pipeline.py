@@ -225,6 +225,13 @@ def _earlier_solution(path: Path | None, model: str) -> tuple[Trajectory, np.nda
         return None
 
 
+def _mapped(dt_traj: Trajectory, frames: TrackFrames, dt: VehicleModel, aba: VehicleModel, car: CarParams,
+            col: Collocation, settings: RunSettings) -> Trajectory:
+    """The multibody's start from a double-track solution (balanced per point for Radau)."""
+    return dt_to_aba(dt_traj, frames, dt, aba, car, col, balance=settings.mesh.scheme == "radau",
+                     road=settings.mesh.road)
+
+
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
     return s_old.shape == s_new.shape and bool(np.allclose(s_old, s_new, rtol=0.0, atol=1e-9))
 
@@ -245,8 +252,7 @@ def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
         traj, s_old, col_old = earlier
         guess = resample(traj, s_old, col_old, frames.s, col)  # the identity on the same mesh and scheme
     else:
-        guess = dt_to_aba(dt_stage.traj, frames, dt, aba, run.car, col, balance=settings.mesh.scheme == "radau",
-                          road=settings.mesh.road)
+        guess = _mapped(dt_stage.traj, frames, dt, aba, run.car, col, settings)
     p = setup_vector(run.car)
     stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
@@ -294,44 +300,74 @@ class WarmStart:
     lam_g: np.ndarray
 
 
+Starts = dict[str, WarmStart]  # model name -> its solution, as a `CaseSolver` passes it on
+Guesses = dict[str, tuple[Trajectory, np.ndarray, Collocation]]  # model name -> a solved trajectory
+
+
+def models_solved(model: str) -> tuple[str, ...]:
+    """The models a case with `model` solves, in order: the multibody stands on the double-track."""
+    return ("dt", "aba") if model == "aba" else ("dt",)
+
+
+@dataclass
+class _KeptNLP:
+    model: VehicleModel
+    tr: Transcription
+    solver: Solver
+
+
 class CaseSolver:
-    """One model's NLP on one run's mesh, built once and re-solved for other setups of the same case.
+    """One run's NLPs on its mesh (the double-track's, and the multibody's for model "aba"), built once
+    and re-solved for other setups of the same case.
 
     Runs given to `solve` must differ from the run it was built from only in the setup parameters
     (`SETUP_PARAMETERS`, which enter the NLP as p); the sweep planner guarantees that.
     """
 
     def __init__(self, run: LoadedRun, model: str = "dt"):
-        if model != "dt":
-            raise InputError([Problem(source=str(run.config_path), key="model", value=model,
-                                      expected="dt (sweeps of the multibody model are not available yet)")])
+        _check_model(run, model)
+        self.name = model
         self.settings = run.settings
         self.frames = mesh_frames(run)
-        self.model = double_track.build(run.car)
         self.colloc = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
-        self.tr = _transcribe(self.model, run.car, self.frames, run.settings)
-        self.solver = Solver(self.tr, run.settings.solver)
+        self.nlps: dict[str, _KeptNLP] = {}
+        for name in models_solved(model):
+            vehicle = double_track.build(run.car) if name == "dt" else _multibody(run)
+            tr = _transcribe(vehicle, run.car, self.frames, run.settings)
+            self.nlps[name] = _KeptNLP(vehicle, tr, Solver(tr, run.settings.solver))
 
-    def solve(self, run: LoadedRun, *, warm: WarmStart | None = None,
-              guess: tuple[Trajectory, np.ndarray, Collocation] | None = None, source: str = "",
-              progress: Progress | None = None) -> tuple[SolveResult, WarmStart]:
-        """Solve `run`'s setup: from `warm` (primal and dual), else from `guess` resampled (primal), else cold."""
+    def solve(self, run: LoadedRun, *, warm: Starts | None = None, guess: Guesses | None = None,
+              source: str = "", progress: Progress | None = None) -> tuple[SolveResult, Starts]:
+        """Solve `run`'s setup; each model from `warm[name]` (primal and dual), else from `guess[name]`
+        resampled (primal), else cold: the double-track from its quasi-steady guess, the multibody
+        from the double-track solution just found, mapped (`dt_to_aba`)."""
         p = setup_vector(run.car)
-        t0 = time.perf_counter()
-        report = None if progress is None else (lambda info: progress(self.model.name, info))
-        if warm is not None:
-            out = self.solver.solve(warm.w, p, lam_w0=warm.lam_w, lam_g0=warm.lam_g, progress=report)
-        else:
-            if guess is not None:
-                traj, s_old, col_old = guess
-                start = resample(traj, s_old, col_old, self.frames.s, self.colloc)
-            else:
-                start = cold_trajectory(self.model, run.car, self.frames, self.colloc, self.settings.start.speed)
-            out = self.solver.solve(self.tr.pack(start), p, progress=report)
-        stage = StageOutput(self.tr, out, self.tr.unpack(out.w))
-        sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, self.model.param_names)
         result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=self.frames)
-        result.models[self.model.name] = _model_result(
-            self.model, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
-            self.settings, source, sens)
-        return result, WarmStart(out.w, out.lam_w, out.lam_g)
+        solutions: Starts = {}
+        dt_traj = None
+        for name, kept in self.nlps.items():
+            t0 = time.perf_counter()
+            report = None if progress is None else (lambda info, name=name: progress(name, info))
+            if warm is not None and name in warm:
+                start = warm[name]
+                out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
+            else:
+                if guess is not None and name in guess:
+                    traj, s_old, col_old = guess[name]
+                    trajectory = resample(traj, s_old, col_old, self.frames.s, self.colloc)
+                elif name == "aba":
+                    trajectory = _mapped(dt_traj, self.frames, self.nlps["dt"].model, kept.model, run.car,
+                                         self.colloc, self.settings)
+                else:
+                    trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
+                                                 self.settings.start.speed)
+                out = kept.solver.solve(kept.tr.pack(trajectory), p, primal_warm=name == "aba", progress=report)
+            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w))
+            if name == "dt":
+                dt_traj = stage.traj
+            sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, kept.model.param_names)
+            result.models[name] = _model_result(
+                kept.model, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
+                self.settings, source, sens)
+            solutions[name] = WarmStart(out.w, out.lam_w, out.lam_g)
+        return result, solutions

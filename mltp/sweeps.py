@@ -33,7 +33,7 @@ import yaml
 
 from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
 from mltp.config.errors import OVERRIDE_SOURCE
-from mltp.pipeline import CaseSolver, WarmStart
+from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
 from mltp.results.h5io import read_summary, read_trajectory, write_result
 from mltp.results.plots import SWEEP_SUMMARY_KEYS
 from mltp.results.result import SolveResult
@@ -127,7 +127,7 @@ class Job:
     run: LoadedRun
     path: Path
     done: bool  # the file exists, with this run's config sha256 and a converged status
-    guess: tuple | None = None  # primal start (trajectory, s, collocation) from a solved neighbour
+    guess: Guesses | None = None  # primal starts (trajectory, s, collocation) from a solved neighbour's file
 
 
 def _file_state(path: Path, model: str) -> tuple[str, str] | None:
@@ -156,7 +156,7 @@ def prepare(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "
         raise InputError(list({str(p): p for p in problems}.values()))  # a bad base override: once
     for prev, job in itertools.pairwise(jobs):
         if prev.done and not job.done:
-            job.guess = read_trajectory(prev.path, model)
+            job.guess = {name: read_trajectory(prev.path, name) for name in models_solved(model)}
     return jobs
 
 
@@ -168,7 +168,7 @@ class Outcome:
     position: int
     status: str
     result: SolveResult | None  # None when the solve raised
-    warm: WarmStart | None  # the start to pass on: this point's solution, or the one it received
+    warm: Starts | None  # the starts to pass on: this point's solutions, or the ones it received
     wall_s: float = 0.0
 
 
@@ -182,7 +182,7 @@ def structure_key(run: LoadedRun, model: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def solve_job(run: LoadedRun, model: str, guess: tuple | None, warm: WarmStart | None) -> Outcome:
+def solve_job(run: LoadedRun, model: str, guess: Guesses | None, warm: Starts | None) -> Outcome:
     """Solve one point with this process's NLP for its structure (built on first use)."""
     key = structure_key(run, model)
     t0 = time.perf_counter()
@@ -195,10 +195,11 @@ def solve_job(run: LoadedRun, model: str, guess: tuple | None, warm: WarmStart |
         reason = traceback.format_exception_only(type(exc), exc)[-1].strip()
         return Outcome(-1, f"error: {reason}", None, warm, time.perf_counter() - t0)
     status = result.models[model].status
-    return Outcome(-1, status, result, solution if status == "converged" else warm, time.perf_counter() - t0)
+    converged = all(m.status == "converged" for m in result.models.values())
+    return Outcome(-1, status, result, solution if converged else warm, time.perf_counter() - t0)
 
 
-def run_chain(chain: Sequence[tuple[int, LoadedRun, tuple | None]], model: str,
+def run_chain(chain: Sequence[tuple[int, LoadedRun, Guesses | None]], model: str,
               emit: Callable[[Outcome], None]) -> None:
     """Solve a chain of (position, run, guess) in order, each warm-started from the last converged one."""
     warm = None
@@ -209,7 +210,7 @@ def run_chain(chain: Sequence[tuple[int, LoadedRun, tuple | None]], model: str,
         emit(outcome)
 
 
-def _dask_job(position: int, run: LoadedRun, model: str, guess: tuple | None, previous: Outcome | None) -> Outcome:
+def _dask_job(position: int, run: LoadedRun, model: str, guess: Guesses | None, previous: Outcome | None) -> Outcome:
     outcome = solve_job(run, model, guess, previous.warm if previous is not None else None)
     outcome.position = position
     return outcome
@@ -219,7 +220,7 @@ def _chain_process(chain, model: str, outbox) -> None:
     run_chain(chain, model, outbox.put)
 
 
-def _tasks(jobs: Sequence[Job]) -> list[tuple[int, LoadedRun, tuple | None]]:
+def _tasks(jobs: Sequence[Job]) -> list[tuple[int, LoadedRun, Guesses | None]]:
     return [(j.point.position, j.run, j.guess) for j in jobs]
 
 
@@ -360,9 +361,8 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
     number of chains (default: one per Dask worker)."""
     from mltp.results.plots import plot_sweep
 
-    if model != "dt":
-        raise InputError([Problem("--model", "", "dt (sweeps of the multibody model are not available yet)",
-                                  value=model)])
+    if model not in ("dt", "aba"):
+        raise InputError([Problem("--model", "", "dt or aba", value=model)])
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = prepare(config, axes, out_dir, model=model, base_overrides=base_overrides)
     pending = [j for j in jobs if not j.done]

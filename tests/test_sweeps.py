@@ -120,3 +120,54 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert not result.converged
     assert [r["status"] for r in result.rows] == ["Maximum_Iterations_Exceeded"] * 2
     assert all(Path(r["file"]).is_file() for r in result.rows)  # recorded with IPOPT's status
+
+
+@pytest.mark.slow
+def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path):
+    """--model aba: every point file holds /dt and /aba (as `mltp solve --model aba`); the first point's
+    multibody starts from its mapped double-track, the next from the first's solution (primal and
+    dual), and lands where a standalone solve of that setup lands."""
+    from mltp.config import load_run
+    from mltp.pipeline import solve_case
+
+    axes = [parse_axis("car.aero.balance=0.40,0.45")]
+    result = run_sweep(DEMO, axes, tmp_path, model="aba", base_overrides=SMALL, plot=False)
+    assert result.converged, [r["status"] for r in result.rows]
+    for r in result.rows:
+        with h5py.File(r["file"]) as f:
+            assert f["dt"].attrs["status"] == f["aba"].attrs["status"] == "converged"
+    first, second = (int(r["iterations"]) for r in result.rows)
+    assert second < first / 2, (first, second)
+    alone = solve_case(load_run(DEMO, [*SMALL, "car.aero.balance=0.45"]), model="aba").models["aba"]
+    assert result.rows[1]["lap_time_s"] == pytest.approx(alone.lap_time, abs=2e-3)
+
+
+@pytest.mark.slow
+def test_interrupted_sweep_keeps_finished_points_and_resumes(tmp_path):
+    """SIGINT (Ctrl-C) once the first of 6 points is written: exit 130, the finished points' files intact
+    and readable, no temporary file left; the rerun solves only the rest."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    values = "car.aero.cl=3.0,3.05,3.1,3.15,3.2,3.25"
+    args = [str(Path(sys.executable).parent / "mltp"), "sweep", str(DEMO), "--set", values, "--nodes", "60",
+            "-o", str(tmp_path)]
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 300
+    while not list(tmp_path.glob("aero.cl=*.h5")) and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    output = proc.communicate(timeout=120)[0]
+    assert proc.returncode == 130, output
+    assert "Traceback" not in output
+    done = list(tmp_path.glob("aero.cl=*.h5"))
+    assert 1 <= len(done) < 6
+    for path in done:
+        with h5py.File(path) as f:
+            assert f["dt"].attrs["status"] == "converged"
+    assert not list(tmp_path.glob("*.tmp*"))
+    rerun = runner.invoke(app, ["sweep", str(DEMO), "--set", values, "--nodes", "60", "-o", str(tmp_path)])
+    assert rerun.exit_code == 0, rerun.output
+    assert f"{6 - len(done)} solved, {len(done)} already done" in rerun.output
