@@ -5,7 +5,9 @@ Prints one line per solve:
 BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
 (`start=warm` includes the double-track solve and the mapping; `start=cold` is the multibody alone),
 with the time in function/derivative evaluations against the rest (linear solver, IPOPT).
-Usage: python benchmarks/bench_aba.py [--spacing 1.3] [--cold] [--tracks hillclimb,panorama]
+The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
+2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
+so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--cold] [--tracks hillclimb,panorama]
 """
 from __future__ import annotations
 
@@ -38,7 +40,7 @@ def _line(model, name, m, wall, start):
 
 def main() -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--spacing", type=float, default=1.3)
+    ap.add_argument("--spacing", type=float, default=1.0)
     ap.add_argument("--cold", action="store_true", help="also solve the multibody from the centre-line guess")
     ap.add_argument("--tracks", default="hillclimb,panorama")
     ap.add_argument("--results", type=Path, default=None, help="folder for the HDF5 results")

@@ -4,7 +4,7 @@ car: ../cars/fsae.yaml
 track: ../tracks/short.yaml
 model: dt
 mesh:
-  spacing_m: 1.5          # about the paper's density (1.3 m)
+  spacing_m: 1.5          # the paper used about 1 m (78,000 double-track variables on 2 km)
   placement: curvature    # denser nodes where the centre line bends
   curvature_weight: 0.5
   degree: 3
