@@ -12,3 +12,9 @@ cases:
   model: dt
   expected_s: 8.826298
   tolerance_s: 0.001
+- name: short-aba-40
+  config: ../../configs/demo.yaml
+  overrides: [mesh.nodes=40, mesh.spacing_m=null]
+  model: aba
+  expected_s: 8.810181
+  tolerance_s: 0.001
