@@ -49,4 +49,5 @@ def test_project_baselines_load():
     from mltp.regress import load_baselines
 
     cases = load_baselines(ROOT / "tests" / "regression" / "baselines.yaml")
-    assert len(cases) == 2 and all(c.expected_s is not None for c in cases)
+    assert len(cases) == 3 and all(c.expected_s is not None for c in cases)
+    assert {c.model for c in cases} == {"dt", "aba"}  # CI watches both models
