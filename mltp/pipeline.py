@@ -170,8 +170,7 @@ def _multibody(run: LoadedRun) -> VehicleModel:
 def _check_model(run: LoadedRun, name: str) -> None:
     if name not in MODELS:
         raise InputError([Problem(source=str(run.config_path), key="model", value=name,
-                                  expected=f"one of {', '.join(MODELS)} (the multibody model is not "
-                                           "available in this version)")])
+                                  expected=f"one of {', '.join(MODELS)}")])
 
 
 @dataclass(frozen=True)
@@ -326,7 +325,6 @@ class CaseSolver:
 
     def __init__(self, run: LoadedRun, model: str = "dt"):
         _check_model(run, model)
-        self.name = model
         self.settings = run.settings
         self.frames = mesh_frames(run)
         self.colloc = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
