@@ -86,8 +86,8 @@ def _mean_total_load(path, run, name: str) -> float:
 
 @pytest.mark.slow
 def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
-    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody (5 iterations
-    measured, 43 from the mapped double-track)."""
+    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody (7 iterations
+    measured on this uniform mesh, 70 from the mapped double-track)."""
     out = tmp_path / "warm.h5"
     result = invoke("solve", DEMO, "--model", "aba", "--nodes", 40, "--out", out, "--quiet", *UNIFORM,
                     "--warm-start", aba_results[40], "--set", "car.brakes.balance=0.62")
