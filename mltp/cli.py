@@ -351,7 +351,7 @@ def sweep(
     out_dir: Path = typer.Option(Path("results/sweep"), "-o", "--out-dir", help="folder for the point files"),
     nodes: Optional[int] = typer.Option(None, "--nodes", help="number of mesh intervals N"),
     workers: Optional[int] = typer.Option(None, "--workers", help="local worker processes (default 1), "
-                                          "or with --scheduler the number of chains (default: one per worker)"),
+                                          "or with --scheduler the points solved at a time (default: its worker threads)"),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address, tcp://HOST:PORT"),
 ) -> None:
     """Parameter study over setup parameters: one HDF5 per point, summary.csv/.h5 and figures."""

@@ -1,10 +1,11 @@
 """Parameter sweeps over setup parameters: plan (pure), execute (local processes or Dask), collect.
 
 A sweep varies setup parameters only (`SETUP_PARAMETERS`: they enter the NLP as p), so every point
-has the same NLP: each worker builds it once (`CaseSolver`, cached per process) and re-solves it
-with p changed, warm-started primal and dual from the previous point of its chain. The plan orders
-the grid in snake (boustrophedon) order, so consecutive points differ by one step of one parameter;
-each worker takes a contiguous chain of that order.
+has the same NLP: each worker builds it once (`CaseSolver`, cached per worker thread) and re-solves
+it with p changed, warm-started primal and dual from a solved neighbour. The plan orders the grid in
+snake (boustrophedon) order, so consecutive points differ by one step of one parameter; the workers
+start at the heads of contiguous stretches of that order and a `Frontier` hands each free worker the
+unsolved point nearest to a solved one.
 
 Each point's run is the base config with the point's overrides applied, so its resolved config's
 sha256 identifies it: a rerun skips points whose file holds that hash and a converged status.
@@ -21,6 +22,7 @@ import multiprocessing as mp
 import os
 import queue
 import tempfile
+import threading
 import time
 import traceback
 from collections.abc import Callable, Sequence
@@ -127,7 +129,6 @@ class Job:
     run: LoadedRun
     path: Path
     done: bool  # the file exists, with this run's config sha256 and a converged status
-    guess: Guesses | None = None  # primal starts (trajectory, s, collocation) from a solved neighbour's file
 
 
 def _file_state(path: Path, model: str) -> tuple[str, str] | None:
@@ -154,9 +155,6 @@ def prepare(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "
         jobs.append(Job(point, run, path, state == (run.sha256, "converged")))
     if problems:
         raise InputError(list({str(p): p for p in problems}.values()))  # a bad base override: once
-    for prev, job in itertools.pairwise(jobs):
-        if prev.done and not job.done:
-            job.guess = {name: read_trajectory(prev.path, name) for name in models_solved(model)}
     return jobs
 
 
@@ -168,11 +166,84 @@ class Outcome:
     position: int
     status: str
     result: SolveResult | None  # None when the solve raised
-    warm: Starts | None  # the starts to pass on: this point's solutions, or the ones it received
+    warm: Starts | None  # this point's solutions when every model converged (a start for its neighbours)
     wall_s: float = 0.0
 
 
-_SOLVERS: dict[str, CaseSolver] = {}  # per worker process: the NLP of the last sweep structure
+@dataclass
+class Task:
+    """One point for a worker, with its start: a neighbour's solution (primal and dual) or its file's
+    trajectories (primal), or neither (cold)."""
+
+    position: int
+    run: LoadedRun
+    warm: Starts | None = None
+    guess: Guesses | None = None
+
+
+def grid_distance(a: Sequence[int], b: Sequence[int]) -> int:
+    """Steps between two grid indices (one step: one parameter moved to its next value)."""
+    return sum(abs(i - j) for i, j in zip(a, b))
+
+
+class Frontier:
+    """Which point a free worker solves next, and from what.
+
+    The next point is the unassigned one nearest (in grid steps) to a solved point, ties broken by the
+    distance to the point that worker just finished, then by plan order; it starts from that nearest
+    solution. Before anything is solved, the workers start cold at the heads of `seeds` contiguous
+    stretches of the snake order. Because any free worker takes any point, one slow point holds up one
+    worker only (fixed chains put it on a chain's critical path: measured on the 5 x 3 sweep at 151
+    nodes, one point took 23 of the sweep's 40 s). Points already done (files from an earlier run)
+    serve as solved points through their files' trajectories.
+    """
+
+    def __init__(self, jobs: Sequence[Job], model: str, seeds: int):
+        self._jobs = {j.point.position: j for j in jobs}
+        self._unassigned = [j.point.position for j in jobs if not j.done]
+        self._sources: dict[int, Starts | None] = {j.point.position: None for j in jobs if j.done}
+        self._seeds = [chain[0] for chain in split_chains(self._unassigned, seeds)]
+        self._models = models_solved(model)
+
+    @property
+    def exhausted(self) -> bool:
+        return not self._unassigned
+
+    def unassigned(self) -> list[int]:
+        return list(self._unassigned)
+
+    def next(self, last: int | None = None) -> Task | None:
+        if not self._unassigned:
+            return None
+        if not self._sources:
+            seed = self._seeds.pop(0) if self._seeds else self._unassigned[0]
+            self._unassigned.remove(seed)
+            return Task(seed, self._jobs[seed].run)
+        index = {pos: self._jobs[pos].point.index for pos in (*self._unassigned, *self._sources)}
+
+        def source_of(pos: int) -> int:
+            return min(self._sources, key=lambda s: (grid_distance(index[pos], index[s]), s != last, s))
+
+        def rank(pos: int) -> tuple:
+            near = grid_distance(index[pos], index[source_of(pos)])
+            return near, grid_distance(index[pos], index[last]) if last in index else 0, pos
+
+        pos = min(self._unassigned, key=rank)
+        self._unassigned.remove(pos)
+        source = source_of(pos)
+        starts = self._sources[source]
+        if starts is not None:
+            return Task(pos, self._jobs[pos].run, warm=starts)
+        path = self._jobs[source].path
+        return Task(pos, self._jobs[pos].run, guess={name: read_trajectory(path, name) for name in self._models})
+
+    def record(self, outcome: Outcome) -> None:
+        """A converged point becomes a start for its neighbours."""
+        if outcome.warm is not None:
+            self._sources[outcome.position] = outcome.warm
+
+
+_LOCAL = threading.local()  # per worker thread: the NLP of the last sweep structure (a CaseSolver)
 
 
 def structure_key(run: LoadedRun, model: str) -> str:
@@ -182,98 +253,113 @@ def structure_key(run: LoadedRun, model: str) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def solve_job(run: LoadedRun, model: str, guess: Guesses | None, warm: Starts | None) -> Outcome:
-    """Solve one point with this process's NLP for its structure (built on first use)."""
-    key = structure_key(run, model)
+def solve_task(task: Task, model: str) -> Outcome:
+    """Solve one point with this thread's NLP for its structure (built on first use)."""
+    key = structure_key(task.run, model)
     t0 = time.perf_counter()
     try:
-        if key not in _SOLVERS:
-            _SOLVERS.clear()
-            _SOLVERS[key] = CaseSolver(run, model)
-        result, solution = _SOLVERS[key].solve(run, warm=warm, guess=guess)
+        if getattr(_LOCAL, "key", None) != key:
+            _LOCAL.key, _LOCAL.solver = None, None
+            _LOCAL.solver, _LOCAL.key = CaseSolver(task.run, model), key
+        result, solution = _LOCAL.solver.solve(task.run, warm=task.warm, guess=task.guess)
     except Exception as exc:  # a failing point is data; the sweep goes on
         reason = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        return Outcome(-1, f"error: {reason}", None, warm, time.perf_counter() - t0)
-    status = result.models[model].status
+        return Outcome(task.position, f"error: {reason}", None, None, time.perf_counter() - t0)
     converged = all(m.status == "converged" for m in result.models.values())
-    return Outcome(-1, status, result, solution if converged else warm, time.perf_counter() - t0)
+    return Outcome(task.position, result.models[model].status, result, solution if converged else None,
+                   time.perf_counter() - t0)
 
 
-def run_chain(chain: Sequence[tuple[int, LoadedRun, Guesses | None]], model: str,
-              emit: Callable[[Outcome], None]) -> None:
-    """Solve a chain of (position, run, guess) in order, each warm-started from the last converged one."""
-    warm = None
-    for position, run, guess in chain:
-        outcome = solve_job(run, model, guess, warm)
-        outcome.position = position
-        warm = outcome.warm
-        emit(outcome)
+def _worker_process(model: str, inbox, outbox, worker: int) -> None:
+    while (task := inbox.get()) is not None:
+        outbox.put((worker, solve_task(task, model)))
 
 
-def _dask_job(position: int, run: LoadedRun, model: str, guess: Guesses | None, previous: Outcome | None) -> Outcome:
-    outcome = solve_job(run, model, guess, previous.warm if previous is not None else None)
-    outcome.position = position
-    return outcome
-
-
-def _chain_process(chain, model: str, outbox) -> None:
-    run_chain(chain, model, outbox.put)
-
-
-def _tasks(jobs: Sequence[Job]) -> list[tuple[int, LoadedRun, Guesses | None]]:
-    return [(j.point.position, j.run, j.guess) for j in jobs]
+def _died(positions: Sequence[int], emit: Callable[[Outcome], None]) -> None:
+    for pos in positions:
+        emit(Outcome(pos, "error: worker process died", None, None))
 
 
 def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[[Outcome], None]) -> None:
-    """One worker: in this process. More: that many spawned processes, each solving one contiguous chain."""
-    chains = split_chains(_tasks(jobs), workers)
-    if len(chains) <= 1:
-        for chain in chains:
-            run_chain(chain, model, emit)
+    """One worker: in this process. More: that many spawned processes, each handed its next point by
+    the `Frontier` as it finishes one."""
+    frontier = Frontier(jobs, model, workers)
+    if workers <= 1:
+        last = None
+        while (task := frontier.next(last)) is not None:
+            outcome = solve_task(task, model)
+            frontier.record(outcome)
+            emit(outcome)
+            last = outcome.position
         return
     ctx = mp.get_context("spawn")
     outbox = ctx.Queue()
-    procs = [ctx.Process(target=_chain_process, args=(chain, model, outbox), daemon=True) for chain in chains]
-    expected = {pos for chain in chains for pos, _, _ in chain}
+    inboxes = [ctx.Queue() for _ in range(workers)]
+    procs = [ctx.Process(target=_worker_process, args=(model, inboxes[i], outbox, i), daemon=True)
+             for i in range(workers)]
+    busy: dict[int, int] = {}  # worker -> the position it solves
     try:
         for proc in procs:
             proc.start()
-        while expected:
+        for i in range(workers):
+            if (task := frontier.next()) is not None:
+                inboxes[i].put(task)
+                busy[i] = task.position
+        while busy:
             try:
-                outcome = outbox.get(timeout=0.5)
+                worker, outcome = outbox.get(timeout=0.5)
             except queue.Empty:
-                if not any(proc.is_alive() for proc in procs) and outbox.empty():
-                    for pos in sorted(expected):
-                        emit(Outcome(pos, "error: worker process died", None, None))
-                    break
+                for i in [i for i in busy if not procs[i].is_alive()]:
+                    _died([busy.pop(i)], emit)
+                if not busy and not frontier.exhausted:  # every worker is gone
+                    _died(frontier.unassigned(), emit)
                 continue
-            expected.discard(outcome.position)
+            frontier.record(outcome)
             emit(outcome)
+            del busy[worker]
+            if (task := frontier.next(outcome.position)) is not None:
+                inboxes[worker].put(task)
+                busy[worker] = task.position
     finally:
+        for inbox in inboxes:
+            inbox.put(None)
         for proc in procs:
+            proc.join(timeout=5)
             if proc.is_alive():
                 proc.terminate()
-            proc.join()
+                proc.join()
 
 
-def execute_dask(jobs: Sequence[Job], model: str, address: str, chains: int | None,
+def execute_dask(jobs: Sequence[Job], model: str, address: str, workers: int | None,
                  emit: Callable[[Outcome], None]) -> None:
-    """Chains on an existing Dask cluster (default: one per worker): one task per point, each depending
-    on its predecessor in the chain (the warm start travels with the dependency, and Dask runs a task
-    where its dependency lives, so a chain stays on one worker and its NLP is built once there)."""
+    """The points on an existing Dask cluster, `workers` at a time (default: its worker threads), each
+    task handed out by the `Frontier` as another finishes, its start travelling with it. Each worker
+    thread builds the NLP once."""
     from distributed import Client, as_completed
 
     with Client(address, timeout="30s") as client:
-        n_chains = chains or max(1, len(client.scheduler_info().get("workers", {})))
-        futures = []
-        for chain in split_chains(_tasks(jobs), n_chains):
-            previous = None
-            for position, run, guess in chain:
-                previous = client.submit(_dask_job, position, run, model, guess, previous, pure=False,
-                                         key=f"mltp-sweep-{run.sha256[:16]}-{position}")
-                futures.append(previous)
-        for future in as_completed(futures):
-            emit(future.result())
+        slots = workers or max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
+        frontier = Frontier(jobs, model, slots)
+        running = as_completed()
+        positions = {}
+
+        def submit(task: Task | None) -> None:
+            if task is not None:
+                future = client.submit(solve_task, task, model, pure=False,
+                                       key=f"mltp-sweep-{task.run.sha256[:16]}-{task.position}")
+                positions[future.key] = task.position
+                running.add(future)
+
+        for _ in range(slots):
+            submit(frontier.next())
+        for future in running:
+            try:
+                outcome = future.result()
+            except Exception as exc:  # the worker died or the task could not run
+                outcome = Outcome(positions[future.key], f"error: {type(exc).__name__}: {exc}", None, None)
+            frontier.record(outcome)
+            emit(outcome)
+            submit(frontier.next(outcome.position))
 
 
 # -------------------------------------------------------------------------------------- collect

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from mltp.cli import app
 from mltp.config import InputError
-from mltp.sweeps import Axis, parse_axis, plan, run_sweep, snake_order, split_chains
+from mltp.sweeps import Axis, Frontier, Job, Outcome, grid_distance, parse_axis, plan, run_sweep, snake_order, split_chains
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "configs" / "demo.yaml"
@@ -55,6 +55,49 @@ def test_plan_and_chains():
     assert len(split_chains(points[:1], 4)) == 1
     with pytest.raises(InputError):
         plan([axes[0], axes[0]])
+
+
+def _grid_jobs(shape=(5, 3), done=()):
+    axes = [Axis("car.brakes.balance", tuple(0.5 + 0.05 * i for i in range(shape[0]))),
+            Axis("car.aero.balance", tuple(0.4 + 0.05 * j for j in range(shape[1])))]
+    return [Job(p, None, Path(f"{p.position}.h5"), p.position in done) for p in plan(axes)]
+
+
+def test_frontier_keeps_free_workers_on_neighbours_of_solved_points():
+    """Two workers on 5 x 3; worker A is stuck on its seed: worker B solves the other 14 points, each
+    warm-started from a solved point one grid step away, and nothing is handed out twice."""
+    jobs = _grid_jobs()
+    index = {j.point.position: j.point.index for j in jobs}
+    frontier = Frontier(jobs, "dt", seeds=2)
+    a, b = frontier.next(), frontier.next()
+    assert (a.position, b.position) == (0, 8)  # heads of the two halves of the snake order
+    assert a.warm is None and b.warm is None  # nothing solved yet: cold
+    solved_by = {}
+    task, seen = b, {a.position, b.position}
+    while task is not None:
+        frontier.record(Outcome(task.position, "converged", None, {"dt": task.position}))
+        task = frontier.next(last=task.position)
+        if task is not None:
+            assert task.position not in seen
+            seen.add(task.position)
+            source = task.warm["dt"]
+            assert grid_distance(index[task.position], index[source]) == 1
+            solved_by[task.position] = source
+    assert seen == set(index) and len(solved_by) == 13
+    assert frontier.exhausted
+
+
+def test_frontier_failed_points_start_nobody_and_cold_fallback():
+    jobs = _grid_jobs((3, 1))
+    frontier = Frontier(jobs, "dt", seeds=1)
+    first = frontier.next()
+    frontier.record(Outcome(first.position, "Infeasible_Problem_Detected", None, None))
+    second = frontier.next(last=first.position)
+    assert second.warm is None and second.guess is None  # still nothing solved: cold again
+    frontier.record(Outcome(second.position, "converged", None, {"dt": "solution"}))
+    third = frontier.next(last=second.position)
+    assert third.warm == {"dt": "solution"}
+    assert frontier.next() is None
 
 
 @pytest.fixture(scope="module")
