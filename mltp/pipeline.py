@@ -151,8 +151,7 @@ def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info:
         linear_solver=settings.solver.linear_solver, warm_started_from=source,
         channels=node_channels(model, stage, p),
         sensitivities=dict(sensitivities or {}),
-        attrs={"objective": stage.out.objective, "coarse_iterations": info["coarse_iterations"],
-               "coarse_nodes": info["coarse_nodes"],
+        attrs={"objective": stage.out.objective, **info,
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
@@ -231,6 +230,54 @@ def _mapped(dt_traj: Trajectory, frames: TrackFrames, dt: VehicleModel, aba: Veh
                      road=settings.mesh.road)
 
 
+def ladder_nodes(n_intervals: int, length: float, coarse_spacing: float | None) -> list[int]:
+    """Interval counts of the multibody's mesh ladder, coarse to fine, ending with `n_intervals`: halved
+    as long as the mean node spacing stays within `coarse_spacing` [m] and at least
+    COARSE_MIN_INTERVALS intervals remain (None: the configured mesh only)."""
+    levels = [n_intervals]
+    while coarse_spacing and levels[-1] // 2 >= COARSE_MIN_INTERVALS \
+            and length / (levels[-1] // 2) <= coarse_spacing * (1.0 + 1e-9):
+        levels.append(levels[-1] // 2)
+    return levels[::-1]
+
+
+def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_traj: Trajectory,
+                    aba: VehicleModel, p: np.ndarray, progress: Progress | None) -> tuple[Trajectory, dict]:
+    """The multibody's start on `frames` from the double-track solution there, and facts about it.
+
+    Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
+    NLP: at 2.5 m on Mount Panorama IPOPT took 204 iterations into a slow local optimum (steering
+    sawing in the Esses, 47.49 s against the double-track's 46.55 s), and at 1.0 m it did not converge
+    in an hour. So the mapping starts the coarsest mesh of `ladder_nodes` (where it converges: 76
+    iterations at 5 m), and each solution, resampled, starts the mesh with twice the intervals (5 m to
+    2.5 m: 122 iterations, 45.71 s). A coarse level that does not converge ends the ladder and the
+    fine mesh starts from the mapping."""
+    settings = run.settings
+    col = collocation(settings.mesh.scheme, settings.mesh.degree)
+    levels = ladder_nodes(frames.n_intervals, float(frames.s[-1] - frames.s[0]),
+                          settings.solver.multibody_coarse_spacing)
+    info = {"coarse_iterations": 0, "coarse_nodes": 0}
+    traj = s = None
+    iterations = []
+    for n in levels[:-1]:
+        level = mesh_frames(run, nodes=n)
+        if traj is None:
+            guess = _mapped(resample(dt_traj, frames.s, col, level.s, col), level, dt, aba, run.car, col, settings)
+        else:
+            guess = resample(traj, s, col, level.s, col)
+        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True)
+        iterations.append(stage.out.iterations)
+        info.update(coarse_iterations=sum(iterations), coarse_nodes=levels[0] + 1,
+                    ladder_nodes=np.array(levels[:len(iterations)]) + 1, ladder_iterations=np.array(iterations),
+                    ladder_status=stage.out.status)
+        if not stage.out.converged:
+            return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
+        traj, s = stage.traj, level.s
+    if traj is None:
+        return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
+    return resample(traj, s, col, frames.s, col), info
+
+
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
     return s_old.shape == s_new.shape and bool(np.allclose(s_old, s_new, rtol=0.0, atol=1e-9))
 
@@ -242,21 +289,22 @@ def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
     the same mesh (`--warm-start` of a file with an /aba group: 5 iterations instead of 43 after a
     brake-balance change on the demo at N = 40), else from the
     double-track solution mapped node by node (quasi-static suspension, pitch and roll balanced at
-    every collocation point). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
+    every collocation point, through the mesh ladder of `multibody_start`). Either start is primal
+    only (`Solver.solve(primal_warm=True)`)."""
     t0 = time.perf_counter()
     aba = _multibody(run)
     settings = run.settings
-    col = collocation(settings.mesh.scheme, settings.mesh.degree)
+    p = setup_vector(run.car)
     if earlier is not None:
         traj, s_old, col_old = earlier
+        col = collocation(settings.mesh.scheme, settings.mesh.degree)
         guess = resample(traj, s_old, col_old, frames.s, col)  # the identity on the same mesh and scheme
+        info = {"coarse_iterations": 0, "coarse_nodes": 0}
     else:
-        guess = _mapped(dt_stage.traj, frames, dt, aba, run.car, col, settings)
-    p = setup_vector(run.car)
+        guess, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
     stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
-    return _model_result(aba, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
-                         settings, source, sens)
+    return _model_result(aba, stage, p, time.perf_counter() - t0, info, settings, source, sens)
 
 
 def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p: np.ndarray, opt: Optimize,
@@ -338,14 +386,15 @@ class CaseSolver:
               source: str = "", progress: Progress | None = None) -> tuple[SolveResult, Starts]:
         """Solve `run`'s setup; each model from `warm[name]` (primal and dual), else from `guess[name]`
         resampled (primal), else cold: the double-track from its quasi-steady guess, the multibody
-        from the double-track solution just found, mapped (`dt_to_aba`)."""
+        from the double-track solution just found, mapped (`dt_to_aba`) through `multibody_start`."""
         p = setup_vector(run.car)
         result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=self.frames)
         solutions: Starts = {}
         dt_traj = None
         for name, kept in self.nlps.items():
             t0 = time.perf_counter()
-            report = None if progress is None else (lambda info, name=name: progress(name, info))
+            report = None if progress is None else (lambda it, name=name: progress(name, it))
+            info = {"coarse_iterations": 0, "coarse_nodes": 0}
             if warm is not None and name in warm:
                 start = warm[name]
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
@@ -354,8 +403,8 @@ class CaseSolver:
                     traj, s_old, col_old = guess[name]
                     trajectory = resample(traj, s_old, col_old, self.frames.s, self.colloc)
                 elif name == "aba":
-                    trajectory = _mapped(dt_traj, self.frames, self.nlps["dt"].model, kept.model, run.car,
-                                         self.colloc, self.settings)
+                    trajectory, info = multibody_start(run, self.frames, self.nlps["dt"].model, dt_traj,
+                                                       kept.model, p, progress)
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
@@ -365,7 +414,6 @@ class CaseSolver:
                 dt_traj = stage.traj
             sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, kept.model.param_names)
             result.models[name] = _model_result(
-                kept.model, stage, p, time.perf_counter() - t0, {"coarse_iterations": 0, "coarse_nodes": 0},
-                self.settings, source, sens)
+                kept.model, stage, p, time.perf_counter() - t0, info, self.settings, source, sens)
             solutions[name] = WarmStart(out.w, out.lam_w, out.lam_g)
         return result, solutions

@@ -141,3 +141,29 @@ def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
     for i in (0, 1, 3):  # x_gb, y_gb, yaw_gb
         assert e40[:, i].max() / e80[:, i].max() >= 16.0, (i, e40[:, i].max(), e80[:, i].max())
     assert e80[:, 0:2].max() * 2.0 < 0.3  # state scale of x, y: 2 m
+
+
+def test_ladder_nodes_halve_while_the_spacing_allows():
+    from mltp.pipeline import ladder_nodes
+
+    assert ladder_nodes(2000, 2000.0, 5.0) == [500, 1000, 2000]  # 4 m, 2 m, 1 m
+    assert ladder_nodes(800, 2000.0, 5.0) == [400, 800]  # 5 m is within 5 m
+    assert ladder_nodes(400, 2000.0, 5.0) == [400]
+    assert ladder_nodes(2000, 2000.0, None) == [2000]
+    assert ladder_nodes(70, 100.0, 5.0) == [70]  # 35 intervals: below the coarse minimum of 40
+
+
+@pytest.mark.slow
+def test_mesh_ladder_reaches_the_optimum_of_the_direct_start(aba_results, tmp_path):
+    """With the ladder's coarse spacing opened to 8 m, the N = 80 multibody starts from its own N = 40
+    solution (resampled) instead of the mapped double-track, and lands on the same optimum."""
+    out = tmp_path / "ladder.h5"
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
+                    "--set", "solver.multibody_coarse_spacing_m=8")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f, h5py.File(aba_results[80]) as g:
+        ladder, direct = f["aba"], g["aba"]
+        assert ladder.attrs["status"] == direct.attrs["status"] == "converged"
+        assert list(ladder.attrs["ladder_nodes"]) == [41] and ladder.attrs["ladder_status"] == "converged"
+        assert ladder.attrs["coarse_iterations"] > 0 and direct.attrs["coarse_iterations"] == 0
+        assert ladder.attrs["lap_time_s"] == pytest.approx(direct.attrs["lap_time_s"], abs=2e-3)

@@ -112,6 +112,7 @@ def build_settings(run: RunBody) -> RunSettings:
             acceptable_tol=solver.acceptable_tol,
             max_wall_time=solver.max_wall_time_s,
             continuation=solver.continuation,
+            multibody_coarse_spacing=solver.multibody_coarse_spacing_m,
             threads=solver.threads,
             compile=solver.compile,
             extra_options=dict(solver.ipopt_options),
