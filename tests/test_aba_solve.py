@@ -167,3 +167,30 @@ def test_mesh_ladder_reaches_the_optimum_of_the_direct_start(aba_results, tmp_pa
         assert list(ladder.attrs["ladder_nodes"]) == [41] and ladder.attrs["ladder_status"] == "converged"
         assert ladder.attrs["coarse_iterations"] > 0 and direct.attrs["coarse_iterations"] == 0
         assert ladder.attrs["lap_time_s"] == pytest.approx(direct.attrs["lap_time_s"], abs=2e-3)
+
+
+@pytest.mark.slow
+def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
+    """A closed lap of the multibody: every state's offset from the track frame repeats, so the car
+    ends where it started with its heading turned by one full turn (anticlockwise: +2 pi), and the
+    optimum on a circle is the steady state (constant speed), near the double-track's lap time."""
+    import yaml
+
+    config = tmp_path / "skidpad.yaml"
+    config.write_text(yaml.safe_dump({
+        "car": str(DEMO.parent.parent / "cars" / "fsae.yaml"), "track": str(DEMO.parent.parent / "tracks" / "skidpad.yaml"),
+        "model": "aba", "mesh": {"nodes": 40, "placement": "uniform"}}))
+    out = tmp_path / "skidpad.h5"
+    result = invoke("solve", config, "--out", out, "--quiet")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        dt, aba = f["dt"], f["aba"]
+        assert aba.attrs["status"] == "converged"
+        names = [n.decode() if isinstance(n, bytes) else n for n in aba["states"].attrs["names"]]
+        x = aba["states"][()]
+        turn = np.where(np.array(names) == "yaw_gb", 2 * np.pi, 0.0)
+        scale = _multibody(load_run(config)).state_scale
+        assert np.abs((x[-1] - x[0] - turn) / scale).max() < 1e-6
+        speed = aba["speed"][()]
+        assert np.ptp(speed) < 0.01 * speed.mean()
+        assert abs(aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0) < 0.03

@@ -231,6 +231,8 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
 
     frame_mat = frame_matrix(frames).T
     x_ref = np.array(model.reference.map(N + 1)(frame_mat)).T  # (N+1, nx)
+    for i in model.angle_states:  # continuous along the mesh: a lap's heading grows by 2 pi
+        x_ref[:, i] = np.unwrap(x_ref[:, i])
     roads_c = collocation_roads(frames, col, mesh.road)
     roads_n = road_vectors(frames).T
 
@@ -262,14 +264,18 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
 
     if frames.closed:
         mask = np.flatnonzero(model.periodic)
-        S = model.state_scale[mask]
-        gap = (x_ref[N, mask] + S * Xn[mask, N] - x_ref[0, mask] - S * Xn[mask, 0]) / S
+        gap = Xn[mask, N] - Xn[mask, 0]  # offsets from the reference: node N's frame is node 0's
+        if model.lateral_periodic:  # n_N = n_0 (the along-track offset is 0 at both already)
+            S = ca.DM(model.state_scale)
+            n_end, n_start = (model.track_position(ca.DM(x_ref[k]) + S * Xn[:, k], frame_mat[:, k])[1]
+                              for k in (N, 0))
+            gap = ca.vertcat(gap, n_end - n_start)
         g_parts.append(gap)
         jac = ca.Function("periodic_jac", [w], [ca.jacobian(gap, w)])(np.zeros(start_i)).sparse()
         jac = jac.tocoo()
         linear_jac = tuple(np.concatenate([a, b]) for a, b in zip(linear_jac, (jac.row + n_block_rows, jac.col, jac.data)))
-        lbg.append(np.zeros(len(mask)))
-        ubg.append(np.zeros(len(mask)))
+        lbg.append(np.zeros(gap.numel()))
+        ubg.append(np.zeros(gap.numel()))
 
     lap_time = h_scale * ca.sum2(H)
     dU = U[:, 1:] - U[:, :-1]

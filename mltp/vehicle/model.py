@@ -66,9 +66,11 @@ class VehicleModel:
     outputs: ca.Function
     output_extra_names: tuple[str, ...]
     output_extra_units: tuple[str, ...]
-    periodic: np.ndarray  # bool mask of the states equal at the first and last node of a closed lap
+    periodic: np.ndarray  # bool mask of the states whose offsets from the reference repeat on a closed lap
     start_state: Callable = field(repr=False)  # (v0, x_ref0) -> {state index: value} fixed at node 0 of open sectors
     initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax) -> (X, Z, U) physical
+    angle_states: tuple[int, ...] = ()  # states whose reference is an angle, unwrapped along the mesh
+    lateral_periodic: bool = False  # closed laps: add n_N = n_0 (a model whose n is not a state)
 
     @property
     def nx(self) -> int:

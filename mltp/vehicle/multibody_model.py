@@ -306,8 +306,12 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     state_lb[I_VX] = 1.0
     state_lb[I_Z:I_Z + 4], state_ub[I_Z:I_Z + 4] = suspension.travel
     state_lb[I_OMEGA:I_OMEGA + 4] = 0.0
+    # closed laps: every state's offset from the track frame repeats, the yaw's too (the reference
+    # heading gains 2 pi), but the horizontal position as n_N = n_0 (`lateral_periodic`): x and y
+    # repeating as well would restate the nodes' zero along-track offset, a redundant equality that
+    # IPOPT reported as Infeasible_Problem_Detected on the skidpad
     periodic = np.ones(N_STATES, dtype=bool)
-    periodic[[0, 1, 2, I_YAW]] = False
+    periodic[[0, 1]] = False
 
     def start_state(v0: float, x_ref0: np.ndarray) -> dict:
         """Node 0 of an open sector, as the double-track's start: straight-line running at v0 (no
@@ -358,5 +362,6 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         path_ub=np.array([1.0, np.inf, np.inf, np.inf, np.inf]),
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
-        periodic=periodic, start_state=start_state, initial_guess=initial_guess,
+        periodic=periodic, start_state=start_state, initial_guess=initial_guess, angle_states=(I_YAW,),
+        lateral_periodic=True,
     )
