@@ -322,6 +322,7 @@ def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[
                 busy[worker] = task.position
     finally:
         for inbox in inboxes:
+            inbox.cancel_join_thread()  # a dead worker's unread inbox must not hold this process at exit
             inbox.put(None)
         for proc in procs:
             proc.join(timeout=5)
