@@ -3,7 +3,8 @@ and cold (from the quasi-static centre-line guess), next to the double-track its
 
 Prints one line per solve:
 BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
-(`start=warm` includes the double-track solve and the mapping; `start=cold` is the multibody alone),
+(`start=warm` includes the double-track solve, the mapping and the multibody's mesh ladder, listed as
+nodes:iterations per coarse mesh; `start=cold` is the multibody alone, on the configured mesh only),
 with the time in function/derivative evaluations against the rest (linear solver, IPOPT).
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
@@ -35,7 +36,15 @@ def _line(model, name, m, wall, start):
     evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
     print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
           f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
-          f"start={start} lap_time_s={m.lap_time:.3f} eval_s={evals:.1f}", flush=True)
+          f"start={start} lap_time_s={m.lap_time:.3f} eval_s={evals:.1f}{_ladder(a)}", flush=True)
+
+
+def _ladder(attrs) -> str:
+    """The multibody's coarse meshes, as nodes:iterations (see `mltp.pipeline.multibody_start`)."""
+    if "ladder_nodes" not in attrs:
+        return ""
+    steps = ",".join(f"{n}:{k}" for n, k in zip(attrs["ladder_nodes"], attrs["ladder_iterations"]))
+    return f" ladder={steps} ladder_status={attrs['ladder_status']}"
 
 
 def main() -> int:

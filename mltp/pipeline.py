@@ -8,7 +8,9 @@ default. `--warm-start FILE.h5` resamples an earlier solution instead.
 
 `--model aba` solves the double-track first, maps its solution node by node onto the multibody
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
-travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result. With
+travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result. On
+meshes finer than `solver.multibody_coarse_spacing_m` the mapping starts a coarser mesh and the
+multibody climbs a ladder of meshes, each with twice the intervals (`multibody_start`). With
 `--warm-start FILE.h5` the double-track starts from the file's /dt and the multibody from its /aba
 when the file has one on the same mesh (else from the mapping).
 """
