@@ -197,11 +197,11 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
         warm = read_trajectory(warm_start, "dt")
         source = f"{warm_start}:/dt"
     t0 = time.perf_counter()
-    if optimize is not None:
-        if name != "dt":
-            raise InputError([Problem(source="--optimize", key=optimize.key, value=name,
-                                      expected="--model dt (setup optimisation of the multibody model is not available)")])
-        result.models["dt"] = _solve_optimized(run, dt, frames, p, optimize, warm, source, progress)
+    if optimize is not None and name == "dt":
+        result.models["dt"] = _solve_optimized(
+            run, dt, frames, p, optimize, source, progress,
+            lambda p_start: solve_model(dt, run.car, run.ribbon, frames, run.settings, p_start, warm=warm,
+                                        progress=progress))
         return result
     stage, info = solve_model(dt, run.car, run.ribbon, frames, run.settings, p, warm=warm, progress=progress)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, dt.param_names)
@@ -210,8 +210,14 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
         earlier = _earlier_solution(warm_start, "aba")
         if earlier is not None and not _same_mesh(earlier[1], frames.s):
             earlier = None  # resampled onto another mesh it started worse than the mapping (283 vs 41 iterations)
-        result.models["aba"] = _solve_multibody(run, frames, dt, stage, progress, earlier,
-                                                f"{warm_start}:/aba" if earlier is not None else "dt")
+        aba_source = f"{warm_start}:/aba" if earlier is not None else "dt"
+        aba = _multibody(run)
+        if optimize is not None:  # the double-track above stays at the configured setup: it starts the multibody
+            result.models["aba"] = _solve_optimized(
+                run, aba, frames, p, optimize, aba_source, progress,
+                lambda p_start: _multibody_stage(run, frames, dt, stage, aba, p_start, progress, earlier))
+        else:
+            result.models["aba"] = _solve_multibody(run, frames, dt, stage, aba, progress, earlier, aba_source)
     return result
 
 
@@ -284,19 +290,15 @@ def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
     return s_old.shape == s_new.shape and bool(np.allclose(s_old, s_new, rtol=0.0, atol=1e-9))
 
 
-def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
-                     progress: Progress | None, earlier: tuple[Trajectory, np.ndarray, Collocation] | None,
-                     source: str) -> ModelResult:
+def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
+                     aba: VehicleModel, p: np.ndarray, progress: Progress | None,
+                     earlier: tuple[Trajectory, np.ndarray, Collocation] | None) -> tuple[StageOutput, dict]:
     """The multibody NLP on the double-track's mesh, started from an earlier multibody solution on
     the same mesh (`--warm-start` of a file with an /aba group: 5 iterations instead of 43 after a
-    brake-balance change on the demo at N = 40), else from the
-    double-track solution mapped node by node (quasi-static suspension, pitch and roll balanced at
-    every collocation point, through the mesh ladder of `multibody_start`). Either start is primal
-    only (`Solver.solve(primal_warm=True)`)."""
-    t0 = time.perf_counter()
-    aba = _multibody(run)
+    brake-balance change on the demo at N = 40), else from the double-track solution mapped node by
+    node (quasi-static suspension, pitch and roll balanced at every collocation point, through the
+    mesh ladder of `multibody_start`). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
     settings = run.settings
-    p = setup_vector(run.car)
     if earlier is not None:
         traj, s_old, col_old = earlier
         col = collocation(settings.mesh.scheme, settings.mesh.degree)
@@ -304,17 +306,26 @@ def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
         info = {"coarse_iterations": 0, "coarse_nodes": 0}
     else:
         guess, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
-    stage = _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True)
+    return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True), info
+
+
+def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
+                     aba: VehicleModel, progress: Progress | None,
+                     earlier: tuple[Trajectory, np.ndarray, Collocation] | None, source: str) -> ModelResult:
+    t0 = time.perf_counter()
+    p = setup_vector(run.car)
+    stage, info = _multibody_stage(run, frames, dt, dt_stage, aba, p, progress, earlier)
     sens = envelope_sensitivities(stage.out.lam_p, run.run.sensitivities, aba.param_names)
-    return _model_result(aba, stage, p, time.perf_counter() - t0, info, settings, source, sens)
+    return _model_result(aba, stage, p, time.perf_counter() - t0, info, run.settings, source, sens)
 
 
 def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p: np.ndarray, opt: Optimize,
-                     warm: tuple | None, source: str, progress: Progress | None) -> ModelResult:
+                     source: str, progress: Progress | None,
+                     fixed_solve: Callable[[np.ndarray], tuple[StageOutput, dict]]) -> ModelResult:
     """The NLP extended by the parameter `opt.key` in [opt.lo, opt.hi], warm-started (primal and dual)
-    from the fixed-parameter solution at the nominal value clipped into the bounds, so that the
-    optimum lies in that solution's basin (a cold start of the extended NLP can land in a slower
-    local optimum: measured 8.724 s against 8.673 s at the nominal aero balance)."""
+    from the fixed-parameter solution (`fixed_solve`) at the nominal value clipped into the bounds, so
+    that the optimum lies in that solution's basin (a cold start of the extended NLP can land in a
+    slower local optimum: measured 8.724 s against 8.673 s at the nominal aero balance)."""
     settings = run.settings
     t0 = time.perf_counter()
     tr = _transcribe(model, run.car, frames, settings)
@@ -322,7 +333,7 @@ def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p
     index = parameter_index(opt.key, model.param_names)
     p_start = p.copy()
     p_start[index] = float(np.clip(p[index], opt.lo, opt.hi))
-    fixed, _ = solve_model(model, run.car, run.ribbon, frames, settings, p_start, warm=warm, progress=progress)
+    fixed, _ = fixed_solve(p_start)
     report = None if progress is None else (lambda info: progress(f"{model.name} opt", info))
     out = Solver(ext, settings.solver, jac_g=ext.jac_g, hess_lag=ext.hess_lag).solve(
         ext.pack(fixed.out.w, p_start[index]), p, lam_w0=np.append(fixed.out.lam_w, 0.0),

@@ -69,3 +69,25 @@ def test_optimum_beats_the_sweep_and_is_stationary(nominal):
     for v in np.linspace(lo, hi, 5):
         r, _ = solver.solve(load_run(DEMO, [*BASE, f"car.aero.balance={v}"]), warm=warm)
         assert best.attrs["objective"] <= r.models["dt"].attrs["objective"] + 1e-6, v
+
+
+@pytest.mark.slow
+def test_multibody_optimum_beats_its_sweep_and_is_stationary():
+    """`--optimize` with the multibody model: the double-track stays at the configured setup (it starts
+    the multibody), the multibody's aero balance becomes a decision variable."""
+    base = [*BASE[:2], "mesh.placement=uniform", "sensitivities=[car.aero.balance]"]
+    run = load_run(DEMO, base)
+    lo, hi = 0.35, 0.55
+    result = solve_case(run, model="aba", optimize=Optimize("car.aero.balance", lo, hi))
+    best = result.models["aba"]
+    assert best.converged and result.models["dt"].converged
+    assert "optimized_parameter" not in result.models["dt"].attrs
+    value = best.attrs["optimized_value"]
+    assert lo + 1e-3 < value < hi - 1e-3
+    assert abs(best.sensitivities["car.aero.balance"]) < 1e-6
+    solver = CaseSolver(run, "aba")
+    warm = None
+    for v in (lo, value - 0.05, value + 0.05, hi):
+        r, warm = solver.solve(load_run(DEMO, [*base, f"car.aero.balance={v}"]), warm=warm)
+        assert r.models["aba"].converged
+        assert best.attrs["objective"] <= r.models["aba"].attrs["objective"] + 1e-6, v
