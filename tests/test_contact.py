@@ -13,7 +13,7 @@ from mltp.vehicle.tyre import magic_formula
 MF = MagicFormula(Fz0=700.0, pCx1=1.6, pDx1=1.65, pDx2=-0.1, pDx3=2.0, pEx1=0.3, pKx1=18.0, pKx3=-0.2,
                   pCy1=1.45, pDy1=1.6, pDy2=-0.12, pDy3=3.0, pEy1=-0.2, pKy1=24.0, pKy2=1.8, pVy3=0.25,
                   rBx1=12.0, rBx2=10.0, rCx1=1.05, rBy1=10.0, rBy2=8.0, rCy1=1.05)
-TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius=0.235, rolling_radius=0.228)
+TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius=0.235)
 
 
 def evaluate(t, R, c, V_h, omega, origin=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0)):
@@ -44,7 +44,9 @@ def test_slips_camber_and_the_magic_formula():
     R = np.asarray(ca.DM(Rz(0.1) @ Rx(-g)))  # steered 0.1 rad, top leaning to +y
     out = evaluate(TYRE, R, [0.0, 0.0, 0.225], [14.0, -0.7, 0.0, 0.0, 0.0, 0.0], 64.0)
     assert np.isclose(out["camber"][0], g, atol=1e-12)
-    kappa, alpha = (64.0 * 0.228 - 14.0) / 14.0, np.arctan(0.7 * np.cos(g) / 14.0)  # y_h is tilted
+    d = 0.235 * np.cos(g) - 0.225
+    loaded = 0.235 - d * np.cos(g)  # hub to contact point, in the wheel plane
+    kappa, alpha = (64.0 * loaded - 14.0) / 14.0, np.arctan(0.7 * np.cos(g) / 14.0)  # y_h is tilted
     assert np.isclose(out["slip_ratio"][0], kappa, rtol=1e-9)
     assert np.isclose(out["slip_angle"][0], alpha, rtol=1e-9)
     fx, fy = (float(v) for v in magic_formula(MF, out["fz"][0], kappa, alpha, g))
@@ -55,7 +57,7 @@ def test_slips_camber_and_the_magic_formula():
 def test_normal_force_is_conservative():
     """Frictionless, undamped: the wrench's power on any knuckle twist equals -dV/dt with
     V(d) the potential of the smoothed penalty (the load acts through the section's lowest point)."""
-    t = TyreContact(None, 1e5, 0.0, 0.235, 0.228)
+    t = TyreContact(None, 1e5, 0.0, 0.235)
     rng = np.random.default_rng(0)
     for _ in range(5):
         th, c = rng.normal(scale=0.1, size=3), np.r_[rng.normal(size=2), 0.23]
@@ -78,3 +80,24 @@ def hat_se3_np(V):
     v, w = V[:3], V[3:]
     return np.array([[0.0, -w[2], w[1], v[0]], [w[2], 0.0, -w[0], v[1]], [-w[1], w[0], 0.0, v[2]],
                      [0.0, 0.0, 0.0, 0.0]])
+
+
+def test_longitudinal_force_never_creates_energy():
+    """The contact force's power on the wheel (knuckle twist and spin together) is the force times
+    the sliding velocity of the wheel's material point at the contact: never positive in drive or in
+    braking, at any load. (With a fixed rolling radius, a tyre compressed below it by downforce made
+    drive power: kappa > 0 while the contact point slid forwards.)"""
+    rng = np.random.default_rng(1)
+    frictionless = TyreContact(None, TYRE.radial_stiffness, TYRE.radial_damping, TYRE.unloaded_radius)
+    for hub_height in (0.228, 0.222, 0.212):  # light, static-like and heavily loaded
+        for _ in range(20):
+            g, steer = rng.normal(scale=0.03), rng.normal(scale=0.1)
+            R = np.asarray(ca.DM(Rz(steer) @ Rx(g)))
+            V = np.r_[15.0 + rng.normal(), rng.normal(scale=0.3, size=2), rng.normal(scale=0.2, size=3)]
+            omega = 15.0 / 0.22 * (1.0 + rng.normal(scale=0.05))
+            out = evaluate(TYRE, R, [0.0, 0.0, hub_height], V, omega)
+            normal = evaluate(frictionless, R, [0.0, 0.0, hub_height], V, omega)["W_h"]  # the same F_z alone
+            W = out["W_h"] - normal
+            power = W @ V + W[4] * omega  # W[4]: the moment about y_h, on the spin
+            assert power <= 1e-9 * np.abs(W).sum() * 15.0, (hub_height, power)
+            assert np.sign(out["fx"][0]) == np.sign(out["slip_ratio"][0])

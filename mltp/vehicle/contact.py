@@ -18,9 +18,14 @@ linearly). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose 
   minimiser of the height on the section circle). Without damping F_z is conservative: it acts
   along n through P, and -dd is exactly its virtual work per unit load;
 - contact point O_n = P + d n on the road plane; slips from the velocity of the knuckle's
-  material point at O_n resolved on x_n, y_n (the tyre's sliding velocity, the spin omega being
-  relative to the knuckle) and the effective rolling radius R_e, then the same Magic Formula as
-  the double-track (`mltp.vehicle.tyre`, ISO signs) gives F_x, F_y along x_n, y_n.
+  material point at O_n resolved on x_n, y_n (the spin omega being relative to the knuckle) and the
+  loaded radius R_l = R0 - d cos(gamma), the arm of F_x about the spin axis: the wheel's material
+  point at O_n slides at v_x - omega R_l, so F_x (of the sign of kappa = (omega R_l - v_x) / v_x)
+  always dissipates. A fixed rolling radius instead (the static loaded radius) created energy
+  whenever downforce compressed the tyre further: on Mount Panorama at 45 m/s the driven tyres
+  delivered 82 kW at the road from the 80 kW the drive put in, and the multibody ran about 1 m/s
+  faster than the double-track on every straight. Then the same Magic Formula as the double-track
+  (`mltp.vehicle.tyre`, ISO signs) gives F_x, F_y along x_n, y_n.
 
 The resultant (F_x, F_y, F_z) at O_n is returned as a wrench on the wheel in {H} (eq. 17,
 Ad*_{g_hn} W_t written as r x f). The self-aligning and rolling-resistance moments are neglected,
@@ -47,13 +52,12 @@ class TyreContact:
     radial_stiffness: float  # k_t [N/m]
     radial_damping: float  # c_t [N s/m]
     unloaded_radius: float  # R0 [m]
-    rolling_radius: float  # R_e, of the slip ratio [m]
 
     def __post_init__(self):
         if self.radial_stiffness <= 0.0 or self.radial_damping < 0.0:
             raise ValueError("radial stiffness must be positive and radial damping non-negative")
-        if self.unloaded_radius <= 0.0 or self.rolling_radius <= 0.0:
-            raise ValueError("tyre radii must be positive")
+        if self.unloaded_radius <= 0.0:
+            raise ValueError("the tyre radius must be positive")
 
 
 @dataclass(frozen=True)
@@ -98,7 +102,8 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactFor
         fx = fy = kappa = alpha = ca.SX(0)
     else:
         v_o = velocity(O_n)
-        kappa, alpha = tyre.slips(ca.dot(v_o, x_n), ca.dot(v_o, y_n), omega, t.rolling_radius)
+        loaded_radius = t.unloaded_radius - d * cos_g  # -x_n . (y_h x (O_n - c))
+        kappa, alpha = tyre.slips(ca.dot(v_o, x_n), ca.dot(v_o, y_n), omega, loaded_radius)
         fx, fy = tyre.magic_formula(t.mf, fz, kappa, alpha, gamma)
     f_h = R.T @ (fx * x_n + fy * y_n + fz * n)
     r_h = R.T @ (O_n - c)

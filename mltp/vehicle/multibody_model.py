@@ -89,8 +89,7 @@ class MultibodyVehicle:
             mf=car.tyre,
             radial_stiffness=k_t,
             radial_damping=suspension.tyre_radial_damping,
-            unloaded_radius=car.wheel_radius + 0.25 * weight / k_t,
-            rolling_radius=car.wheel_radius,
+            unloaded_radius=car.wheel_radius + 0.25 * weight / k_t,  # loaded radius at rest: R
         )
         return cls(car, tree, contact, suspension.spring_rate, suspension.damping, cog)
 
@@ -139,8 +138,7 @@ class MultibodyVehicle:
 
     def frictionless(self) -> TyreContact:
         t = self.tyre
-        return TyreContact(None, t.radial_stiffness, t.radial_damping, t.unloaded_radius,
-                           t.rolling_radius)
+        return TyreContact(None, t.radial_stiffness, t.radial_damping, t.unloaded_radius)
 
     def accelerations_function(self, friction: bool) -> ca.Function:
         """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4))."""
