@@ -25,7 +25,8 @@ suspension travel (with the downforce of that speed); suspension rates are zero,
 states are interpolated linearly in arc length between the nodes.
 
 In both the chassis is placed at the double-track's (n, xi) with its twist from (vx, vy, r)
-(`multibody_model.place_chassis`), the wheel speeds are the double-track's, and controls and
+(`multibody_model.place_chassis`), the wheel speeds are the double-track's (balanced: scaled by R / R_l
+to keep its slip ratios, see `_radius_ratio`), and controls and
 interval durations are copied. The ABA has no algebraic variables.
 """
 from __future__ import annotations
@@ -58,7 +59,7 @@ def dt_to_aba(dt_traj: Trajectory, frames: TrackFrames, dt_model: VehicleModel, 
                          f"{aba_model.name!r}")
     if not balance or not colloc.ends_at_one:  # the balanced points follow Radau's layout
         return _static_mapping(dt_traj, frames, dt_model, aba_model, colloc)
-    return _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road)
+    return _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road)
 
 
 def _static_mapping(dt_traj, frames, dt_model, aba_model, colloc) -> Trajectory:
@@ -173,7 +174,21 @@ def _balance_solver(aba_model: VehicleModel, state: ca.Function):
     return solver, residual
 
 
-def _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road_mode) -> Trajectory:
+def _radius_ratio(aba_model: VehicleModel, state: ca.Function, Y, data, u_pts, roads, p, car: CarParams) -> np.ndarray:
+    """R / R_l per point and wheel: the double-track's wheel speeds give its slip ratios with the
+    wheel radius R, the multibody's tyres slip with their loaded radius R_l (`mltp.vehicle.contact`),
+    which is R at rest and shorter under load transfer and downforce. Scaling omega by R / R_l keeps
+    the double-track's slip ratios (unscaled, a wheel carrying 1,500 N would start with -4 % slip)."""
+    names = aba_model.output_extra_names
+    cols = [names.index(f"loaded_radius_{w}") for w in ("fl", "fr", "rl", "rr")]
+    ratio = np.ones((len(Y), 4))
+    for i in range(len(Y)):
+        extra = np.asarray(aba_model.outputs(state(Y[i], data[i]), ca.DM(0, 1), u_pts[i], roads[i], p)[5]).ravel()
+        ratio[i] = car.wheel_radius / extra[cols]
+    return ratio
+
+
+def _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road_mode) -> Trajectory:
     idx = {name: i for i, name in enumerate(dt_model.state_names)}
     pts, ks, taus, ts = _dt_points(dt_traj, frames, colloc)
     N, d = frames.n_intervals, colloc.degree
@@ -231,6 +246,7 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, colloc, road_mode) -
             data[:, 16] = rates[:, 0]  # normal speed of the chassis over the road
             data[:, 17] = base[:, 17] + rates[:, 2]  # roll and pitch rates (small angles)
             data[:, 18] = base[:, 18] + rates[:, 1]
+            data[:, 20:24] = base[:, 20:24] * _radius_ratio(aba_model, state, Y, data, u_pts, roads, p, car)
     X = np.array([np.asarray(state(Y[i], data[i])).ravel() for i in range(n_pts)])
     X[:, 3] += 2 * np.pi * np.round((yaw_target - X[:, 3]) / (2 * np.pi))  # unwrap the yaw
     x_nodes = np.vstack([X[0], X[d::d]])

@@ -73,6 +73,7 @@ class ContactForces:
     slip_angle: object  # alpha [rad] (0 when frictionless)
     camber: object  # gamma [rad]
     deflection: object  # d [m]
+    loaded_radius: object  # R_l, hub to contact point in the wheel plane [m]
 
 
 def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactForces:
@@ -98,11 +99,11 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactFor
     d_dot = -ca.dot(n, velocity(P))
     fz_penalty = t.radial_stiffness * d + t.radial_damping * d_dot
     fz = tyre.smooth_positive(fz_penalty, FZ_EPS)
+    loaded_radius = t.unloaded_radius - d * cos_g  # -x_n . (y_h x (O_n - c))
     if t.mf is None:
         fx = fy = kappa = alpha = ca.SX(0)
     else:
         v_o = velocity(O_n)
-        loaded_radius = t.unloaded_radius - d * cos_g  # -x_n . (y_h x (O_n - c))
         kappa, alpha = tyre.slips(ca.dot(v_o, x_n), ca.dot(v_o, y_n), omega, loaded_radius)
         fx, fy = tyre.magic_formula(t.mf, fz, kappa, alpha, gamma)
     f_h = R.T @ (fx * x_n + fy * y_n + fz * n)
@@ -117,4 +118,5 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactFor
         slip_angle=alpha,
         camber=gamma,
         deflection=d,
+        loaded_radius=loaded_radius,
     )

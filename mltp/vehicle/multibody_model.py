@@ -51,11 +51,12 @@ STATE_UNITS: tuple[str, ...] = (
 )
 CONTROLS = ("T", "delta")
 CONTROL_UNITS = ("N m", "rad")
-#: The double-track's outputs, then the cambers, tyre deflections and vertical acceleration.
+#: The double-track's outputs, then the cambers, tyre deflections, vertical acceleration and the
+#: tyres' loaded radii (hub to contact point, the radius of their slip ratios).
 EXTRA: tuple[str, ...] = DT_EXTRA + tuple(f"camber_{c.lower()}" for c in CORNERS) + tuple(
     f"deflection_{c.lower()}" for c in CORNERS
-) + ("az",)
-EXTRA_UNITS: tuple[str, ...] = DT_EXTRA_UNITS + ("rad",) * 4 + ("m",) * 4 + ("m/s^2",)
+) + ("az",) + tuple(f"loaded_radius_{c.lower()}" for c in CORNERS)
+EXTRA_UNITS: tuple[str, ...] = DT_EXTRA_UNITS + ("rad",) * 4 + ("m",) * 4 + ("m/s^2",) + ("m",) * 4
 
 I_YAW, I_PITCH, I_ROLL = 3, 4, 5
 I_VX = STATE_NAMES.index("vx_gb")
@@ -276,6 +277,7 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         accel[0], accel[1], *[c.fx for c in contacts], *[c.fy for c in contacts],
         *[c.slip_ratio for c in contacts], *[c.slip_angle for c in contacts], power,
         *[c.camber for c in contacts], *[c.deflection for c in contacts], accel[2],
+        *[c.loaded_radius for c in contacts],
     )
     outputs = ca.Function("outputs", args, [ca.sqrt(V[0]**2 + V[1]**2), V[0], V[1], V[5], fz, extra],
                           names, ["speed", "vx", "vy", "yaw_rate", "Fz", "extra"])
