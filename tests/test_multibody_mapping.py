@@ -9,10 +9,9 @@ from mltp.config import build_car, read_car_file
 from mltp.config.build import build_suspension
 from mltp.ocp.collocation import collocation
 from mltp.ocp.model_mapping import dt_to_aba
-from mltp.ocp.transcription import Trajectory, frame_matrix
+from mltp.ocp.transcription import Trajectory, collocation_roads, frame_matrix, road_vectors
 from mltp.track.frames import TrackFrames
 from mltp.vehicle import double_track
-from mltp.ocp.transcription import collocation_roads
 from mltp.vehicle.multibody_model import I_OMEGA, I_VX, I_Z, STATIC_ROWS, build
 
 CAR_FILE = Path(__file__).resolve().parents[1] / "cars" / "fsae.yaml"
@@ -97,7 +96,14 @@ def test_balanced_mapping_is_in_quasi_static_equilibrium():
         ds, n = (float(c) for c in aba.track_position(traj.x[k], frames[k]))
         assert abs(ds) < 1e-12 and np.isclose(n, 0.2)
     assert np.allclose(traj.x[:, 3], fr.euler_zyx[:, 0] + 0.02, atol=0.05)  # yaw unwrapped (+ roll, pitch)
-    assert np.allclose(traj.x[:, I_OMEGA:], v / car.wheel_radius)
+    # the double-track's slip ratios kept: omega times the tyre's loaded radius R_l is the
+    # double-track's omega R (= v here), and R_l is shorter than R on the loaded outside wheels
+    cols = [aba.output_extra_names.index(f"loaded_radius_{w}") for w in ("fl", "fr", "rl", "rr")]
+    road_n = road_vectors(fr)
+    for k in range(1, m):
+        extra = np.asarray(aba.outputs(traj.x[k], np.zeros(0), u[k - 1], road_n[k], aba.param_values)[5]).ravel()
+        assert np.allclose(traj.x[k, I_OMEGA:] * extra[cols], v, rtol=1e-3), k
+        assert np.all(extra[cols][[1, 3]] < car.wheel_radius - 5e-4)
     assert np.allclose(traj.xc[:, -1], traj.x[1:])
     X = traj.xc.reshape(-1, aba.nx)
     n_pts = X.shape[0]

@@ -56,7 +56,7 @@ def test_design_preload_static_equilibrium(car_and_suspension):
     mv = MultibodyVehicle.from_setup(car, sus)
     l0, x = mv.design_preload()
     F = mv.accelerations_function(friction=False)
-    x_dot, fz = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], mv.setup_values(), l0, 0.0)
+    x_dot, fz, _ = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], mv.setup_values(), l0, 0.0)
     x_dot, fz = np.asarray(x_dot).ravel(), np.asarray(fz).ravel()
     assert np.isclose(fz.sum(), car.mass * G, rtol=1e-9)
     split = car.mass * G / (2 * car.wheelbase) * np.array([car.b, car.b, car.a, car.a])
@@ -84,7 +84,7 @@ def test_static_solve_under_downforce(car_and_suspension):
     v = 20.0
     x = static(v)
     F = mv.accelerations_function(friction=False)
-    x_dot, fz = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], mv.setup_values(), l0, v)
+    x_dot, fz, _ = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], mv.setup_values(), l0, v)
     x_dot, fz = np.asarray(x_dot).ravel(), np.asarray(fz).ravel()
     assert np.allclose(x_dot[list(STATIC_ROWS)], 0.0, atol=1e-9)
     lift = 0.5 * car.rho_air * car.frontal_area * car.cl * v**2

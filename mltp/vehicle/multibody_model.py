@@ -142,15 +142,17 @@ class MultibodyVehicle:
         return TyreContact(None, t.radial_stiffness, t.radial_damping, t.unloaded_radius)
 
     def accelerations_function(self, friction: bool) -> ca.Function:
-        """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4))."""
+        """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4), R_l (4):
+        the tyres' loaded radii)."""
         x, u = ca.SX.sym("x", N_STATES), ca.SX.sym("u", 2)
         o, n = ca.SX.sym("o", 3), ca.SX.sym("n", 3)
         p, l0, v_aero = ca.SX.sym("p", len(PARAMETER_FIELDS)), ca.SX.sym("l0", 4), ca.SX.sym("v_aero")
         tyre = self.tyre if friction else self.frictionless()
         x_dot, contacts, _ = self.xdot(x, u, o, n, _setup(p), l0, v_aero, tyre)
         return ca.Function("accelerations", [x, u, o, n, p, l0, v_aero],
-                           [x_dot, ca.vertcat(*[c.fz for c in contacts])],
-                           ["x", "u", "o", "n", "p", "l0", "v_aero"], ["x_dot", "Fz"])
+                           [x_dot, ca.vertcat(*[c.fz for c in contacts]),
+                            ca.vertcat(*[c.loaded_radius for c in contacts])],
+                           ["x", "u", "o", "n", "p", "l0", "v_aero"], ["x_dot", "Fz", "R_l"])
 
     def design_preload(self) -> tuple[np.ndarray, np.ndarray]:
         """Spring free lengths l0 (4) putting the car at rest at z = 0 on a flat road, and that
@@ -164,7 +166,7 @@ class MultibodyVehicle:
         p0 = self.setup_values()
         unknown = ca.SX.sym("y", 7)
         x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(18))
-        x_dot, _ = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), p0, unknown[3:7], 0.0)
+        x_dot = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), p0, unknown[3:7], 0.0)[0]
         newton = ca.rootfinder("preload", "newton", {"x": unknown, "g": x_dot[list(STATIC_ROWS)]},
                                _NEWTON)
         h0 = self.tyre.unloaded_radius - 0.25 * self.car.mass * 9.81 / self.tyre.radial_stiffness
@@ -186,13 +188,13 @@ class MultibodyVehicle:
         return np.array([getattr(self.car, f) for f in PARAMETER_FIELDS], dtype=float)
 
     def static_solver(self, l0: np.ndarray, x_design: np.ndarray):
-        """v -> static state (24) on a flat road at rest but with the downforce of speed v."""
+        """v -> static state (24) on a flat road with the downforce of speed v, the wheels rolling
+        at v (omega = v / R_l, R_l the loaded radius of that state)."""
         F = self.accelerations_function(friction=False)
         unknown, v = ca.SX.sym("y", 7), ca.SX.sym("v")
         x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(6),
                        unknown[3:7], ca.SX.zeros(8))
-        x_dot, _ = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(),
-                     l0, v)
+        x_dot = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(), l0, v)[0]
         newton = ca.rootfinder("static", "newton",
                                {"x": unknown, "p": v, "g": x_dot[list(STATIC_ROWS)]}, _NEWTON)
         y0 = np.r_[x_design[[2, I_PITCH, I_ROLL]], np.zeros(4)]
@@ -202,6 +204,8 @@ class MultibodyVehicle:
             out = np.zeros(N_STATES)
             out[[2, I_PITCH, I_ROLL]] = y[:3]
             out[I_Z:I_Z + 4] = y[3:]
+            radii = F(out, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(), l0, speed)[2]
+            out[I_OMEGA:I_OMEGA + 4] = speed / np.asarray(radii).ravel()
             return out
 
         return solve
@@ -315,7 +319,7 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
 
     def start_state(v0: float, x_ref0: np.ndarray) -> dict:
         """Node 0 of an open sector, as the double-track's start: straight-line running at v0 (no
-        side slip, no yaw, heave, roll or pitch rate), the wheels rolling (omega = v0 / R) and the
+        side slip, no yaw, heave, roll or pitch rate), the wheels rolling (omega = v0 / R_l) and the
         car at rest on its suspension under the downforce of v0: static travel, and ride height,
         pitch and roll of the static solve over the road of node 0 (`x_ref0`, its reference).
         Every start state left free is energy the planner spends: free wheel speeds were spun up to
@@ -329,12 +333,12 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         fixed[I_ROLL] = float(x_ref0[I_ROLL] + st[I_ROLL])
         fixed.update({I_Z + k: float(st[I_Z + k]) for k in range(4)})
         fixed.update({I_ZDOT + k: 0.0 for k in range(4)})
-        fixed.update({I_OMEGA + k: v0 / car.wheel_radius for k in range(4)})
+        fixed.update({I_OMEGA + k: float(st[I_OMEGA + k]) for k in range(4)})
         return fixed
 
     def initial_guess(frames, v, kappa, ax_guess):
         """Centre-line guess: speed v, yaw rate v kappa, the static suspension travel and tyre
-        deflection under the downforce of v (a Newton solve per node), wheel speeds v / R."""
+        deflection under the downforce of v (a Newton solve per node), wheels rolling (v / R_l)."""
         m = len(frames.s)
         xg = np.zeros((m, N_STATES))
         for k in range(m):
@@ -342,7 +346,7 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
             xg[k, :12] = place_chassis(frames.rotation[k], frames.origin[k], frames.euler_zyx[k, 0],
                                        frames.omega[k], 0.0, 0.0, v[k], 0.0, v[k] * kappa[k], st)
             xg[k, I_Z:I_Z + 4] = st[I_Z:I_Z + 4]
-        xg[:, I_OMEGA:I_OMEGA + 4] = (v / car.wheel_radius)[:, None]
+            xg[k, I_OMEGA:I_OMEGA + 4] = st[I_OMEGA:I_OMEGA + 4]
         ug = np.column_stack([car.mass * ax_guess * car.wheel_radius,
                               car.steering_ratio * car.wheelbase * kappa])
         return xg, np.zeros((m, 0)), ug
