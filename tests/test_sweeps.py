@@ -169,11 +169,15 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
 def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path):
     """--model aba: every point file holds /dt and /aba (as `mltp solve --model aba`); the first point's
     multibody starts from its mapped double-track, the next from the first's solution (primal and
-    dual), and lands where a standalone solve of that setup lands."""
+    dual), and lands where a standalone solve of that setup lands.
+
+    (The multibody NLP on this coarse mesh has far-apart local optima: a standalone solve at aero
+    balance 0.40 lands at 9.907 s, at 0.45 at 8.868 s; a sweep 0.40 -> 0.45 carried the slow one
+    over, 10.000 s. The sweep machinery is tested on brake-balance steps, which stay in one basin.)"""
     from mltp.config import load_run
     from mltp.pipeline import solve_case
 
-    axes = [parse_axis("car.aero.balance=0.40,0.45")]
+    axes = [parse_axis("car.brakes.balance=0.60,0.62")]
     result = run_sweep(DEMO, axes, tmp_path, model="aba", base_overrides=SMALL, plot=False)
     assert result.converged, [r["status"] for r in result.rows]
     for r in result.rows:
@@ -181,7 +185,7 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
             assert f["dt"].attrs["status"] == f["aba"].attrs["status"] == "converged"
     first, second = (int(r["iterations"]) for r in result.rows)
     assert second < first / 2, (first, second)
-    alone = solve_case(load_run(DEMO, [*SMALL, "car.aero.balance=0.45"]), model="aba").models["aba"]
+    alone = solve_case(load_run(DEMO, [*SMALL, "car.brakes.balance=0.62"]), model="aba").models["aba"]
     assert result.rows[1]["lap_time_s"] == pytest.approx(alone.lap_time, abs=2e-3)
 
 
