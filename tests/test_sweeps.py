@@ -169,13 +169,14 @@ def test_failing_point_is_recorded_and_the_sweep_goes_on(tmp_path):
 def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path):
     """--model aba: every point file holds /dt and /aba (as `mltp solve --model aba`); the first point's
     multibody starts from its mapped double-track, the next from the first's solution (primal and
-    dual), and lands where a standalone solve of that setup lands.
+    dual): the files hold what a `CaseSolver` warm-started the same way computes.
 
-    (The multibody NLP on this coarse mesh has far-apart local optima: a standalone solve at aero
-    balance 0.40 lands at 9.907 s, at 0.45 at 8.868 s; a sweep 0.40 -> 0.45 carried the slow one
-    over, 10.000 s. The sweep machinery is tested on brake-balance steps, which stay in one basin.)"""
+    (Not asserted: that a point lands where a standalone solve of its setup lands. The multibody NLP on
+    this coarse mesh has far-apart local optima and which one a start reaches changes with small setup
+    steps: standalone, brake balance 0.62 lands at 9.348 s while the sweep from 0.60 reaches 8.868 s;
+    aero balance 0.40 lands at 9.907 s, 0.45 at 8.868 s, and a sweep 0.40 -> 0.45 at 10.000 s.)"""
     from mltp.config import load_run
-    from mltp.pipeline import solve_case
+    from mltp.pipeline import CaseSolver
 
     axes = [parse_axis("car.brakes.balance=0.60,0.62")]
     result = run_sweep(DEMO, axes, tmp_path, model="aba", base_overrides=SMALL, plot=False)
@@ -185,8 +186,12 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
             assert f["dt"].attrs["status"] == f["aba"].attrs["status"] == "converged"
     first, second = (int(r["iterations"]) for r in result.rows)
     assert second < first / 2, (first, second)
-    alone = solve_case(load_run(DEMO, [*SMALL, "car.brakes.balance=0.62"]), model="aba").models["aba"]
-    assert result.rows[1]["lap_time_s"] == pytest.approx(alone.lap_time, abs=2e-3)
+    runs = [load_run(DEMO, [*SMALL, f"car.brakes.balance={v}"]) for v in (0.60, 0.62)]
+    solver = CaseSolver(runs[0], "aba")
+    alone_first, warm = solver.solve(runs[0])
+    alone_second, _ = solver.solve(runs[1], warm=warm)
+    for row, alone in zip(result.rows, (alone_first, alone_second)):
+        assert row["lap_time_s"] == pytest.approx(alone.models["aba"].lap_time, abs=1e-6)
 
 
 @pytest.mark.slow
