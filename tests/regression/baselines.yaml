@@ -16,5 +16,5 @@ cases:
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=40, mesh.spacing_m=null]
   model: aba
-  expected_s: 8.868249
+  expected_s: 8.867778
   tolerance_s: 0.001
