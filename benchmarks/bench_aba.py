@@ -5,7 +5,8 @@ Prints one line per solve:
 BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
 (`start=warm` includes the double-track solve, the mapping and the multibody's mesh ladder, listed as
 nodes:iterations per coarse mesh; `start=cold` is the multibody alone, on the configured mesh only),
-with the time in function/derivative evaluations against the rest (linear solver, IPOPT).
+with the final mesh's solve time `final_s` and the part of it in function/derivative evaluations
+`eval_s` (the rest is MUMPS and IPOPT).
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
 so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--cold] [--tracks hillclimb,panorama]
@@ -36,7 +37,8 @@ def _line(model, name, m, wall, start):
     evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
     print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
           f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
-          f"start={start} lap_time_s={m.lap_time:.3f} eval_s={evals:.1f}{_ladder(a)}", flush=True)
+          f"start={start} lap_time_s={m.lap_time:.3f} final_s={a.get('stage_wall_s', float('nan')):.1f} "
+          f"eval_s={evals:.1f}{_ladder(a)}", flush=True)
 
 
 def _ladder(attrs) -> str:

@@ -31,7 +31,7 @@ from mltp.ocp.model_mapping import dt_to_aba
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
-from mltp.ocp.solver import IterationInfo, Solver, SolverOutput, solve
+from mltp.ocp.solver import CONVERGED, IterationInfo, Solver, SolverOutput
 from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
 from mltp.ocp.warmstart import cold_trajectory, resample
 from mltp.results.h5io import read_trajectory
@@ -50,11 +50,16 @@ MODELS = ("dt", "aba")
 Progress = Callable[[str, IterationInfo], None]
 
 
+#: solve statuses after which `_stage` does not retry: solved, or out of wall time
+NO_RETRY = (CONVERGED, "Solved_To_Acceptable_Level", "Maximum_WallTime_Exceeded")
+
+
 @dataclass
 class StageOutput:
     tr: Transcription
     out: SolverOutput
     traj: Trajectory
+    first_try: tuple[str, int] | None = None  # (status, iterations) of a failed first try (`_stage`)
 
 
 def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
@@ -74,10 +79,29 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
            primal_warm: bool = False) -> StageOutput:
+    """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
+    is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
+    into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
+    left the mapped double-track within 10 iterations (infeasibility 1 to 470) and ended
+    Infeasible_Problem_Detected after 384, the cold ones converged in 13. The iterations reported are
+    both tries' (`first_try` keeps the failed one's status and count)."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
-    out = solve(tr, tr.pack(guess), p, settings.solver, primal_warm=primal_warm, progress=report)
-    return StageOutput(tr, out, tr.unpack(out.w))
+    solver = Solver(tr, settings.solver)
+    out, first_try = _solve_or_retry_cold(
+        lambda warm: solver.solve(tr.pack(guess), p, primal_warm=warm, progress=report), primal_warm)
+    return StageOutput(tr, out, tr.unpack(out.w), first_try)
+
+
+def _solve_or_retry_cold(solve_once: Callable[[bool], SolverOutput],
+                         primal_warm: bool) -> tuple[SolverOutput, tuple[str, int] | None]:
+    """`solve_once(primal_warm)`, and when a primal warm start fails (see `_stage`), `solve_once(False)`."""
+    out = solve_once(primal_warm)
+    if not primal_warm or out.status in NO_RETRY:
+        return out, None
+    first_try = (out.status, out.iterations)
+    out = solve_once(False)
+    return dataclasses.replace(out, iterations=out.iterations + first_try[1]), first_try
 
 
 def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: TrackFrames, settings: RunSettings,
@@ -153,10 +177,16 @@ def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info:
         linear_solver=settings.solver.linear_solver, warm_started_from=source,
         channels=node_channels(model, stage, p),
         sensitivities=dict(sensitivities or {}),
-        attrs={"objective": stage.out.objective, **info,
+        attrs={"objective": stage.out.objective, "stage_wall_s": stage.out.wall_s, **info, **_first_try_attrs(stage),
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
+
+
+def _first_try_attrs(stage: StageOutput) -> dict:
+    if stage.first_try is None:
+        return {}
+    return {"first_try_status": stage.first_try[0], "first_try_iterations": stage.first_try[1]}
 
 
 def _multibody(run: LoadedRun) -> VehicleModel:
@@ -411,6 +441,7 @@ class CaseSolver:
             if warm is not None and name in warm:
                 start = warm[name]
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
+                first_try = None
             else:
                 if guess is not None and name in guess:
                     traj, s_old, col_old = guess[name]
@@ -421,8 +452,10 @@ class CaseSolver:
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
-                out = kept.solver.solve(kept.tr.pack(trajectory), p, primal_warm=name == "aba", progress=report)
-            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w))
+                out, first_try = _solve_or_retry_cold(
+                    lambda warm: kept.solver.solve(kept.tr.pack(trajectory), p, primal_warm=warm, progress=report),
+                    name == "aba")
+            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try)
             if name == "dt":
                 dt_traj = stage.traj
             sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, kept.model.param_names)

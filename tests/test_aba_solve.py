@@ -59,13 +59,24 @@ def test_solve_aba_writes_both_models_to_the_contract(aba_results):
     run = _run(40)
     dt_mean, aba_mean = (_mean_total_load(out, run, m) for m in ("dt", "aba"))
     assert aba_mean == pytest.approx(dt_mean, rel=0.05)
-    # the same car on the same sector: the multibody adds suspension and load-transfer dynamics,
-    # which the paper found worth 2.2 % on its sector; more than 5 % apart would be a modelling error.
-    # Compared at N = 80: at N = 40 (intervals of 0.1-0.2 s) the multibody's vertical dynamics are not
-    # resolved (see the re-simulation test below). Measured: +4.1 % at N = 80, +5.1 % at N = 40, with
-    # both inside wheels at the load floor in the banked corner (open: see the issue notes).
-    with h5py.File(aba_results[80]) as f:
-        assert abs(f["aba"].attrs["lap_time_s"] / f["dt"].attrs["lap_time_s"] - 1.0) < 0.05
+
+
+@pytest.mark.slow
+def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(tmp_path):
+    """The same car on the same sector: the multibody adds suspension and load-transfer dynamics,
+    which the paper found worth 2.2 % on its sector; more than 1 % apart on a mesh that resolves the
+    multibody's vertical dynamics would be a modelling error. The demo's own mesh placement (denser
+    in the corner), N = 80: measured -0.31 % (8.812 against 8.839 s), as at its 1.5 m spacing (195
+    nodes, -0.31 %) and on a uniform N = 160 (-0.23 %). Coarser meshes are not resolved: uniform
+    N = 80 (3.6 m) +4.0 % and N = 40 +5.1 %, with both inside wheels at the load floor in the
+    banked corner. With the body-fixed aero forces that created energy (see
+    `multibody_model.aero_forces`) the curvature-placed N = 80 gave +4.1 %."""
+    out = tmp_path / "short_aba_80.h5"
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        assert f["aba"].attrs["status"] == "converged"
+        assert abs(f["aba"].attrs["lap_time_s"] / f["dt"].attrs["lap_time_s"] - 1.0) < 0.01
 
 
 def _run(N: int):
@@ -91,16 +102,17 @@ def _mean_total_load(path, run, name: str) -> float:
 
 @pytest.mark.slow
 def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
-    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody (7 iterations
-    measured on this uniform mesh, 70 from the mapped double-track)."""
+    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody. Measured
+    on this uniform N = 80 mesh: 7 iterations, 144 from the mapped double-track. (At N = 40, where
+    the vertical dynamics are not resolved, 29 against 71.)"""
     out = tmp_path / "warm.h5"
-    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 40, "--out", out, "--quiet", *UNIFORM,
-                    "--warm-start", aba_results[40], "--set", "car.brakes.balance=0.62")
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
+                    "--warm-start", aba_results[80], "--set", "car.brakes.balance=0.62")
     assert result.exit_code == 0, result.output
     with h5py.File(out) as f:
         aba = f["aba"]
         assert aba.attrs["status"] == "converged"
-        assert aba.attrs["warm_started_from"] == f"{aba_results[40]}:/aba"
+        assert aba.attrs["warm_started_from"] == f"{aba_results[80]}:/aba"
         assert aba.attrs["iterations"] <= 15
 
 
@@ -161,14 +173,11 @@ def test_ladder_nodes_halve_while_the_spacing_allows():
 @pytest.mark.slow
 def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(aba_results, tmp_path):
     """With the ladder's coarse spacing opened to 8 m, the N = 80 multibody is started from its own
-    N = 40 solution (resampled) instead of the mapped double-track; the result records the ladder.
-
-    Not asserted, because it does not hold on this sector since the tyres slip with their loaded
-    radius: that the fine mesh then converges to the direct start's optimum. Measured: the N = 40
-    level converges (264 iterations) but the N = 80 solve from it ends Infeasible_Problem_Detected
-    after 446 iterations, while the direct start converges (9.205 s). (With the former, energy-creating
-    slip both reached the same optimum.) On the 2 km sectors the ladder's levels are 4-5 m; see the
-    benchmark."""
+    N = 40 solution (resampled) instead of the mapped double-track; the result records the ladder,
+    and the fine mesh reaches the direct start's optimum (measured: 58 iterations at N = 40, 254 at
+    N = 80, 9.1886996 against 9.1886997 s). With the body-fixed aero the N = 80 solve from the
+    ladder ended Infeasible_Problem_Detected after 446 iterations. On the 2 km sectors the ladder's
+    levels are 4-5 m; see the benchmark."""
     out = tmp_path / "ladder.h5"
     invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
            "--set", "solver.multibody_coarse_spacing_m=8")
@@ -178,13 +187,17 @@ def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(aba_
         assert list(ladder.attrs["ladder_nodes"]) == [41] and ladder.attrs["ladder_status"] == "converged"
         assert ladder.attrs["coarse_iterations"] > 0
         assert ladder.attrs["warm_started_from"] == "dt" and ladder.attrs["nodes"] == 81
+        assert ladder.attrs["status"] == "converged"
+        assert ladder.attrs["lap_time_s"] == pytest.approx(direct.attrs["lap_time_s"], rel=1e-6)
 
 
 @pytest.mark.slow
 def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
     """A closed lap of the multibody: every state's offset from the track frame repeats, so the car
     ends where it started with its heading turned by one full turn (anticlockwise: +2 pi), and the
-    optimum on a circle is the steady state (constant speed), near the double-track's lap time."""
+    optimum on a circle is the steady state (constant speed), near the double-track's lap time.
+    (Here the warm-start options fail from the mapped double-track, Infeasible_Problem_Detected after
+    377 iterations, and the cold retry of `_stage` converges in 13, measured: 4.703 against 4.728 s.)"""
     import yaml
 
     config = tmp_path / "skidpad.yaml"
@@ -205,3 +218,57 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
         speed = aba["speed"][()]
         assert np.ptp(speed) < 0.01 * speed.mean()
         assert abs(aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0) < 0.03
+
+
+def test_failed_primal_warm_start_is_retried_once_with_the_cold_options():
+    from mltp.ocp.solver import SolverOutput
+    from mltp.pipeline import _solve_or_retry_cold
+
+    def fake(first_status):
+        calls = []
+
+        def solve_once(warm):
+            calls.append(warm)
+            status = first_status if warm else "converged"
+            return SolverOutput(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, status, 30 if warm else 13, 1.0)
+        return solve_once, calls
+
+    solve_once, calls = fake("Infeasible_Problem_Detected")
+    out, first = _solve_or_retry_cold(solve_once, True)
+    assert calls == [True, False] and out.converged and out.iterations == 43
+    assert first == ("Infeasible_Problem_Detected", 30)
+    for status in ("converged", "Maximum_WallTime_Exceeded", "Solved_To_Acceptable_Level"):
+        solve_once, calls = fake(status)
+        out, first = _solve_or_retry_cold(solve_once, True)
+        assert calls == [True] and first is None and out.iterations == 30
+    solve_once, calls = fake("Infeasible_Problem_Detected")
+    out, first = _solve_or_retry_cold(solve_once, False)  # a cold solve is not retried
+    assert calls == [False] and first is None
+
+
+@pytest.mark.slow
+def test_flat_straight_gives_the_multibody_nothing_to_exploit(tmp_path):
+    """A flat 400 m straight at full power from 15 m/s: nothing of the track for the multibody's
+    suspension to use, and its wheels spin at v / R_l (the loaded radius, shorter than the double-
+    track's R), so they store more energy. It must not be faster than the double-track, and not far
+    off either. Measured at N = 100: +0.08 % (10.433 against 10.424 s). With body-fixed aero forces
+    (lift along z_b: 32 N of thrust from an 8 mrad nose-up pitch at 45 m/s) it was 0.29 % faster."""
+    import yaml
+
+    from mltp.track.generators import Course, Straight, course_to_dict
+    from mltp.track.importers import write_track_yaml
+
+    track = tmp_path / "straight.yaml"
+    write_track_yaml(track, course_to_dict(Course(name="straight", closed=False, layout=(Straight(400.0),),
+                                                  summary="Flat straight.")))
+    config = tmp_path / "straight_run.yaml"
+    config.write_text(yaml.safe_dump({"car": str(DEMO.parent.parent / "cars" / "fsae.yaml"), "track": str(track),
+                                      "model": "aba", "mesh": {"nodes": 100, "placement": "uniform"},
+                                      "start": {"speed_mps": 15.0}}))
+    out = tmp_path / "straight.h5"
+    result = invoke("solve", config, "--out", out, "--quiet")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f:
+        dt, aba = f["dt"], f["aba"]
+        assert dt.attrs["status"] == "converged" and aba.attrs["status"] == "converged"
+        assert 0.0 < aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0 < 0.005

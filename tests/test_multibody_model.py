@@ -84,7 +84,9 @@ def test_static_solve_under_downforce(car_and_suspension):
     v = 20.0
     x = static(v)
     F = mv.accelerations_function(friction=False)
-    x_dot, fz, _ = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], mv.setup_values(), l0, v)
+    p = mv.setup_values()
+    p[PARAMETER_FIELDS.index("cd")] = 0.0  # the static solve holds the car without drag
+    x_dot, fz, _ = F(x, [0.0, 0.0], np.zeros(3), [0.0, 0.0, 1.0], p, l0, v)
     x_dot, fz = np.asarray(x_dot).ravel(), np.asarray(fz).ravel()
     assert np.allclose(x_dot[list(STATIC_ROWS)], 0.0, atol=1e-9)
     lift = 0.5 * car.rho_air * car.frontal_area * car.cl * v**2
@@ -224,3 +226,32 @@ def test_energy_conservation_without_dissipation(car_and_suspension):
     assert kinetic0 > 1e4
     assert np.max(np.abs(e - e[0])) / abs(e[0]) < 1e-6
     assert np.ptp(sol.y[2]) > 1e-3  # the motion is not trivial: the chassis moves vertically
+
+
+def test_aero_wrench_works_only_through_drag(car_and_suspension):
+    """The chassis' aero wrench (wind axes) over a translating chassis: its power is -D |v| with
+    D = rho A cd |v|^2 / 2, and the downforce alone (cd = 0) does no work but keeps the magnitude
+    rho A cl |v|^2 / 2, for air velocities with vertical and lateral parts in {B} (a pitched or
+    heaving car). Body-fixed forces (D against x_b, L against z_b) fail: a heave of -1 m/s under
+    2 kN of downforce would deliver 2 kW."""
+    car, sus = car_and_suspension
+    mv = MultibodyVehicle.from_setup(car, sus)
+    l0, x_design = mv.design_preload()
+    rng = np.random.default_rng(3)
+    rho_area = car.rho_air * car.frontal_area
+    for _ in range(5):
+        x = x_design.copy()
+        x[6:9] = [rng.uniform(10.0, 40.0), rng.uniform(-2.0, 2.0), rng.uniform(-1.5, 1.5)]
+        for cd in (car.cd, 0.0):
+            p = mv.setup_values()
+            p[PARAMETER_FIELDS.index("cd")] = cd
+            sp = {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
+            _, W_be, _, _, _, _ = mv.wrenches(ca.DM(x), 0.0, 0.0, ca.DM.zeros(3), ca.DM([0, 0, 1]), sp,
+                                              ca.DM(l0), ca.DM(x[6:9]), mv.tyre)
+            W = np.asarray(W_be(tree_kinematics(mv.tree, ca.DM(x), 0.0, 0.0, 0.0))).ravel()
+            speed = np.linalg.norm(x[6:9])
+            power = W[:3] @ x[6:9]
+            assert power == pytest.approx(-0.5 * rho_area * cd * speed**3, rel=1e-9, abs=1e-9)
+        lift = 0.5 * rho_area * car.cl * speed**2
+        assert np.linalg.norm(W[:3]) == pytest.approx(lift, rel=1e-9)
+        assert W[2] < -0.9 * lift  # down in {B}

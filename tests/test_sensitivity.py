@@ -74,8 +74,10 @@ def test_optimum_beats_the_sweep_and_is_stationary(nominal):
 @pytest.mark.slow
 def test_multibody_optimum_beats_its_sweep_and_is_stationary():
     """`--optimize` with the multibody model: the double-track stays at the configured setup (it starts
-    the multibody), the multibody's aero balance becomes a decision variable."""
-    base = [*BASE[:2], "mesh.placement=uniform", "sensitivities=[car.aero.balance]"]
+    the multibody), the multibody's aero balance becomes a decision variable. Solved to tol 1e-8: at
+    an interior optimum the parameter's multiplier is a stationarity residual, of the order of the
+    dual tolerance (2.1e-6 measured at the default 1e-6)."""
+    base = [*BASE[:2], "mesh.placement=uniform", "solver.tol=1e-8", "sensitivities=[car.aero.balance]"]
     run = load_run(DEMO, base)
     lo, hi = 0.35, 0.55
     result = solve_case(run, model="aba", optimize=Optimize("car.aero.balance", lo, hi))

@@ -7,9 +7,10 @@ the external wrenches of sec. 2.4:
 - wheel k (eq. 17): tyre wrench, drive torque T_d (rear) and brake torque T_b about y_h, from
   `double_track.wheel_torques(T, brake_balance)` (eq. 18, the same smoothed split);
 - knuckle k (eq. 19): the brake reaction -T_b about y_h;
-- chassis (eq. 20): the drive reactions -T_d moved to {B} with Ad*_{g_bh}, drag D = q cd against
-  x_b at the car's CoM, downforce L = q cl against z_b split k_a / (1 - k_a) at the front and rear
-  axles (at the CoM height), q = rho A vx^2 / 2 with vx the chassis' forward speed;
+- chassis (eq. 20): the drive reactions -T_d moved to {B} with Ad*_{g_bh}, and the aero forces
+  in wind axes (`aero_forces`): drag D = q cd against the car's velocity through the air at its
+  CoM, downforce L = q cl perpendicular to it (in the plane of that velocity and z_b), split
+  k_a / (1 - k_a) at the front and rear axles (at the CoM height), q = rho A |v|^2 / 2;
 - weights of every body from `MultibodyParams.gravity` ({G}: (0, 0, -9.81));
 - suspension k (eqs. 13-14): linear spring-damper along the fitted spring length l(z, delta),
   k_s (l - l0) + c_d l_dot, l0 such that the car rests at its design position (z = 0) under its
@@ -35,6 +36,7 @@ import casadi as ca
 import numpy as np
 
 from mltp.spatial import Ad_star
+from mltp.spatial.so3 import rot_zyx
 from mltp.track.ribbon import euler_zyx_to_rotation
 from mltp.vehicle.contact import ContactForces, TyreContact, tyre_contact
 from mltp.vehicle.double_track import EXTRA as DT_EXTRA
@@ -65,6 +67,7 @@ I_Z, I_ZDOT, I_OMEGA = 12, 16, 20
 STATIC_ROWS = (8, 9, 10, 16, 17, 18, 19)
 E_Y = ca.DM([0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
 _NEWTON = {"abstol": 1e-10, "max_iter": 50}
+_AIR_EPS = 1e-6  # [m/s] smooths |v| at rest (aero forces of order rho A eps^2: none)
 
 
 @dataclass(frozen=True)
@@ -94,8 +97,9 @@ class MultibodyVehicle:
         )
         return cls(car, tree, contact, suspension.spring_rate, suspension.damping, cog)
 
-    def wrenches(self, x, T, delta, origin, normal, sp, l0, v_aero, tyre: TyreContact):
-        """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated)."""
+    def wrenches(self, x, T, delta, origin, normal, sp, l0, v_air, tyre: TyreContact):
+        """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated); v_air: the
+        car's CoM velocity through the air (at rest) in {B}."""
         car = self.car
         torques, t_drive = wheel_torques(T, sp["brake_balance"])
         drive = [0.0, 0.0, 0.5 * t_drive, 0.5 * t_drive]
@@ -105,15 +109,14 @@ class MultibodyVehicle:
                                        self.spring_rate[k], l0[k], self.damping[k])
             for k, j in enumerate(self.tree.joints)
         ])
-        q = 0.5 * car.rho_air * car.frontal_area * v_aero**2
-        lift, drag = q * sp["cl"], q * sp["cd"]
+        f_drag, f_lift = aero_forces(car.rho_air * car.frontal_area, sp["cd"], sp["cl"], v_air)
         cog = ca.DM(self.cog)
-        aero_forces = (
-            (cog, ca.vertcat(-drag, 0.0, 0.0)),
-            (cog + ca.DM([car.a, 0.0, 0.0]), ca.vertcat(0.0, 0.0, -sp["aero_balance"] * lift)),
-            (cog - ca.DM([car.b, 0.0, 0.0]), ca.vertcat(0.0, 0.0, -(1 - sp["aero_balance"]) * lift)),
+        aero_forces_at = (
+            (cog, f_drag),
+            (cog + ca.DM([car.a, 0.0, 0.0]), sp["aero_balance"] * f_lift),
+            (cog - ca.DM([car.b, 0.0, 0.0]), (1 - sp["aero_balance"]) * f_lift),
         )
-        W_aero = sum((ca.vertcat(f, ca.cross(r, f)) for r, f in aero_forces), ca.DM.zeros(6))
+        W_aero = sum((ca.vertcat(f, ca.cross(r, f)) for r, f in aero_forces_at), ca.DM.zeros(6))
         contacts: list[ContactForces] = []
 
         def W_be(kin):
@@ -130,10 +133,10 @@ class MultibodyVehicle:
         W_he = ca.horzcat(*[-E_Y * brake[k] for k in range(4)])
         return tau, W_be, W_he, W_we, contacts, t_drive
 
-    def xdot(self, x, u, origin, normal, sp, l0, v_aero, tyre: TyreContact):
+    def xdot(self, x, u, origin, normal, sp, l0, v_air, tyre: TyreContact):
         """(x_dot, contacts, t_drive): the ABA with the wrenches above (deltadot = deltaddot = 0)."""
         tau, W_be, W_he, W_we, contacts, t_drive = self.wrenches(
-            x, u[0], u[1], origin, normal, sp, l0, v_aero, tyre)
+            x, u[0], u[1], origin, normal, sp, l0, v_air, tyre)
         x_dot = aba(self.tree, x, u[1], 0.0, 0.0, tau, W_be, W_he, W_we)
         return x_dot, contacts, t_drive
 
@@ -143,12 +146,14 @@ class MultibodyVehicle:
 
     def accelerations_function(self, friction: bool) -> ca.Function:
         """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4), R_l (4):
-        the tyres' loaded radii)."""
+        the tyres' loaded radii), for static solves: the air flows as if the car moved at v_aero
+        along x_g (its velocity through the air R_gb^T (v_aero, 0, 0), whatever the state's twist)."""
         x, u = ca.SX.sym("x", N_STATES), ca.SX.sym("u", 2)
         o, n = ca.SX.sym("o", 3), ca.SX.sym("n", 3)
         p, l0, v_aero = ca.SX.sym("p", len(PARAMETER_FIELDS)), ca.SX.sym("l0", 4), ca.SX.sym("v_aero")
         tyre = self.tyre if friction else self.frictionless()
-        x_dot, contacts, _ = self.xdot(x, u, o, n, _setup(p), l0, v_aero, tyre)
+        v_air = rot_zyx(x[3:6]).T @ ca.vertcat(v_aero, 0.0, 0.0)
+        x_dot, contacts, _ = self.xdot(x, u, o, n, _setup(p), l0, v_air, tyre)
         return ca.Function("accelerations", [x, u, o, n, p, l0, v_aero],
                            [x_dot, ca.vertcat(*[c.fz for c in contacts]),
                             ca.vertcat(*[c.loaded_radius for c in contacts])],
@@ -189,12 +194,16 @@ class MultibodyVehicle:
 
     def static_solver(self, l0: np.ndarray, x_design: np.ndarray):
         """v -> static state (24) on a flat road with the downforce of speed v, the wheels rolling
-        at v (omega = v / R_l, R_l the loaded radius of that state)."""
+        at v (omega = v / R_l, R_l the loaded radius of that state). Without drag: unbalanced by a
+        drive force (the tyres are frictionless here), it would decelerate the car, and the rows
+        held at zero are accelerations in the pitched {B}."""
         F = self.accelerations_function(friction=False)
+        p = self.setup_values()
+        p[PARAMETER_FIELDS.index("cd")] = 0.0
         unknown, v = ca.SX.sym("y", 7), ca.SX.sym("v")
         x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(6),
                        unknown[3:7], ca.SX.zeros(8))
-        x_dot = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(), l0, v)[0]
+        x_dot = F(x, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), p, l0, v)[0]
         newton = ca.rootfinder("static", "newton",
                                {"x": unknown, "p": v, "g": x_dot[list(STATIC_ROWS)]}, _NEWTON)
         y0 = np.r_[x_design[[2, I_PITCH, I_ROLL]], np.zeros(4)]
@@ -204,11 +213,32 @@ class MultibodyVehicle:
             out = np.zeros(N_STATES)
             out[[2, I_PITCH, I_ROLL]] = y[:3]
             out[I_Z:I_Z + 4] = y[3:]
-            radii = F(out, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), self.setup_values(), l0, speed)[2]
+            radii = F(out, ca.DM.zeros(2), ca.DM.zeros(3), ca.DM([0, 0, 1]), p, l0, speed)[2]
             out[I_OMEGA:I_OMEGA + 4] = speed / np.asarray(radii).ravel()
             return out
 
         return solve
+
+
+def aero_forces(rho_area, cd, cl, v_air):
+    """(drag, downforce) force vectors in the frame of v_air (the CoM's velocity through the air),
+    in wind axes: drag -q cd e along e = v_air / |v_air|, downforce q cl against the unit vector
+    of z - (z . e) e (z: the frame's third axis), q = rho_area |v_air|^2 / 2.
+
+    Lift perpendicular to the relative wind does no work, so the aero power is -D |v_air| <= 0.
+    Fixed to the body instead (D against x_b, L against z_b), a chassis pitched 8 mrad
+    nose-up under downforce got L sin(8 mrad) = 32 N of thrust at 45 m/s, 1.4 kW for free: the
+    multibody ran a flat 400 m straight 0.3 % faster than the double-track. Written without
+    divisions by |v_air| alone, so that v_air = 0 gives zero forces:
+    q e = rho_area |v| v / 2, q (z - (z.e) e) / |z - (z.e) e| = rho_area |v| (|v|^2 z - v_z v) / (2 |v_xy|).
+    """
+    v2 = ca.dot(v_air, v_air)
+    speed = ca.sqrt(v2 + _AIR_EPS**2)
+    speed_xy = ca.sqrt(v_air[0]**2 + v_air[1]**2 + _AIR_EPS**2)
+    drag = -0.5 * rho_area * cd * speed * v_air
+    normal = v2 * ca.DM([0.0, 0.0, 1.0]) - v_air[2] * v_air
+    lift = -0.5 * rho_area * cl * speed / speed_xy * normal
+    return drag, lift
 
 
 def _setup(p) -> dict:
@@ -263,7 +293,8 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     p = ca.SX.sym("p", len(PARAMETER_FIELDS))
     sp = _setup(p)
     _, origin, R_road = unpack_frame(road[6:6 + FRAME_SIZE])
-    x_dot, contacts, t_drive = mv.xdot(x, u, origin, R_road[:, 2], sp, ca.DM(l0), x[I_VX], mv.tyre)
+    v_air = x[6:9] + ca.cross(x[9:12], ca.DM(mv.cog))  # the car's CoM, in {B}
+    x_dot, contacts, t_drive = mv.xdot(x, u, origin, R_road[:, 2], sp, ca.DM(l0), v_air, mv.tyre)
     alg = ca.SX(0, 1)
     args, names = [x, z, u, road, p], ["x", "z", "u", "road", "p"]
     dynamics = ca.Function("dynamics", args, [x_dot, alg], names, ["xdot", "alg"])

@@ -12,9 +12,9 @@ cases:
   model: dt
   expected_s: 8.826298
   tolerance_s: 0.001
-- name: short-aba-40
+- name: short-aba-80
   config: ../../configs/demo.yaml
-  overrides: [mesh.nodes=40, mesh.spacing_m=null]
+  overrides: [mesh.nodes=80, mesh.spacing_m=null]
   model: aba
-  expected_s: 8.867778
+  expected_s: 8.811601
   tolerance_s: 0.001
