@@ -69,8 +69,9 @@ def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(t
     in the corner), N = 80: measured -0.31 % (8.812 against 8.839 s), as at its 1.5 m spacing (195
     nodes, -0.31 %) and on a uniform N = 160 (-0.23 %). Coarser meshes are not resolved: uniform
     N = 80 (3.6 m) +4.0 % and N = 40 +5.1 %, with both inside wheels at the load floor in the
-    banked corner. With the body-fixed aero forces that created energy (see
-    `multibody_model.aero_forces`) the curvature-placed N = 80 gave +4.1 %."""
+    banked corner: this check fails there. (It does not catch the body-fixed aero forces that
+    created energy: with them this mesh gave -0.02 %; `test_aero_wrench_works_only_through_drag`
+    and the flat-straight test do.)"""
     out = tmp_path / "short_aba_80.h5"
     result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet")
     assert result.exit_code == 0, result.output

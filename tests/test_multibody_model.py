@@ -22,6 +22,7 @@ from mltp.vehicle.multibody_model import (
     I_Z,
     STATIC_ROWS,
     MultibodyVehicle,
+    _setup,
     build,
 )
 from mltp.vehicle.params import PARAMETER_FIELDS
@@ -245,13 +246,13 @@ def test_aero_wrench_works_only_through_drag(car_and_suspension):
         for cd in (car.cd, 0.0):
             p = mv.setup_values()
             p[PARAMETER_FIELDS.index("cd")] = cd
-            sp = {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
+            sp = _setup(p)
             _, W_be, _, _, _, _ = mv.wrenches(ca.DM(x), 0.0, 0.0, ca.DM.zeros(3), ca.DM([0, 0, 1]), sp,
                                               ca.DM(l0), ca.DM(x[6:9]), mv.tyre)
             W = np.asarray(W_be(tree_kinematics(mv.tree, ca.DM(x), 0.0, 0.0, 0.0))).ravel()
             speed = np.linalg.norm(x[6:9])
             power = W[:3] @ x[6:9]
             assert power == pytest.approx(-0.5 * rho_area * cd * speed**3, rel=1e-9, abs=1e-9)
-        lift = 0.5 * rho_area * car.cl * speed**2
+        lift = 0.5 * rho_area * car.cl * speed**2  # W is the last cd's, 0: downforce alone
         assert np.linalg.norm(W[:3]) == pytest.approx(lift, rel=1e-9)
         assert W[2] < -0.9 * lift  # down in {B}
