@@ -9,7 +9,7 @@ with the final mesh's solve time `final_s` and the part of it in function/deriva
 `eval_s` (the rest is MUMPS and IPOPT).
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
-so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--cold] [--tracks hillclimb,panorama]
+so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tracks hillclimb,panorama]
 """
 from __future__ import annotations
 
@@ -41,6 +41,13 @@ def _line(model, name, m, wall, start):
           f"eval_s={evals:.1f}{_ladder(a)}", flush=True)
 
 
+def _progress(stage: str, info) -> None:
+    """Every 25th IPOPT iteration on stderr (a cold 1 m solve runs for many minutes)."""
+    if info.iteration % 25 == 0:
+        print(f"  {stage}: iteration {info.iteration}, objective {info.objective:.4f}, "
+              f"inf_pr {info.inf_pr:.1e}, {info.elapsed_s:.0f} s", file=sys.stderr, flush=True)
+
+
 def _ladder(attrs) -> str:
     """The multibody's coarse meshes, as nodes:iterations (see `mltp.pipeline.multibody_start`)."""
     if "ladder_nodes" not in attrs:
@@ -52,10 +59,14 @@ def _ladder(attrs) -> str:
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--spacing", type=float, default=1.0)
-    ap.add_argument("--cold", action="store_true", help="also solve the multibody from the centre-line guess")
+    ap.add_argument("--starts", default="warm", help="warm (from the double-track), cold (from the centre-line "
+                    "guess), or both: warm,cold")
     ap.add_argument("--tracks", default="hillclimb,panorama")
     ap.add_argument("--results", type=Path, default=None, help="folder for the HDF5 results")
     args = ap.parse_args()
+    starts = set(args.starts.split(","))
+    if not starts or not starts <= {"warm", "cold"}:
+        ap.error(f"--starts: expected warm, cold or warm,cold, got {args.starts!r}")
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -74,26 +85,30 @@ def main() -> int:
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))
             run = load_run(path)
-            t0 = time.perf_counter()
-            result = solve_case(run, model="aba")
-            wall = time.perf_counter() - t0
-            _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
-            _line("aba", run.ribbon.name, result.models["aba"], wall, "warm")
-            if args.results is not None:
-                write_result(args.results / f"{key}_aba.h5", result)
-            failed |= not result.converged
-            if args.cold:
+            if "warm" in starts:
+                t0 = time.perf_counter()
+                result = solve_case(run, model="aba")
+                wall = time.perf_counter() - t0
+                _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
+                _line("aba", run.ribbon.name, result.models["aba"], wall, "warm")
+                if args.results is not None:
+                    write_result(args.results / f"{key}_aba.h5", result)
+                failed |= not result.converged
+            if "cold" in starts:
                 aba = _multibody(run)
                 frames = mesh_frames(run)
                 col = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
                 t0 = time.perf_counter()
                 guess = cold_trajectory(aba, run.car, frames, col, run.settings.start.speed)
-                stage = _stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", None)
+                stage = _stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", _progress)
                 wall = time.perf_counter() - t0
+                evals = sum(stage.out.timings.get(f"nlp_{k}", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
                 print(f"BENCH model=aba track={run.ribbon.name} nodes={stage.tr.N + 1} variables="
                       f"{stage.tr.n_variables} constraints={stage.tr.n_constraints} iterations="
                       f"{stage.out.iterations} wall_s={wall:.1f} status={stage.out.status} start=cold "
-                      f"lap_time_s={float(stage.traj.h.sum()):.3f}", flush=True)
+                      f"lap_time_s={float(stage.traj.h.sum()):.3f} final_s={stage.out.wall_s:.1f} "
+                      f"eval_s={evals:.1f}", flush=True)
+                failed |= not stage.out.converged
     return 1 if failed else 0
 
 
