@@ -32,9 +32,13 @@ ROOT = Path(__file__).resolve().parents[1]
 PANORAMA = ROOT.parent / "shared" / "data" / "tracks" / "tumrt-3d" / "mount_panorama_bounds_3d.csv"
 
 
+#: IPOPT's function and derivative evaluations (casadi's t_wall_nlp_* statistics); the rest is MUMPS and IPOPT
+EVALUATIONS = ("f", "g", "grad_f", "jac_g", "hess_l")
+
+
 def _line(model, name, m, wall, start):
     a = m.attrs
-    evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
+    evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in EVALUATIONS)
     print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
           f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
           f"start={start} lap_time_s={m.lap_time:.3f} final_s={a.get('stage_wall_s', float('nan')):.1f} "
@@ -102,7 +106,7 @@ def main() -> int:
                 guess = cold_trajectory(aba, run.car, frames, col, run.settings.start.speed)
                 stage = _stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", _progress)
                 wall = time.perf_counter() - t0
-                evals = sum(stage.out.timings.get(f"nlp_{k}", 0.0) for k in ("f", "g", "grad_f", "jac_g", "hess_l"))
+                evals = sum(stage.out.timings.get(f"nlp_{k}", 0.0) for k in EVALUATIONS)
                 print(f"BENCH model=aba track={run.ribbon.name} nodes={stage.tr.N + 1} variables="
                       f"{stage.tr.n_variables} constraints={stage.tr.n_constraints} iterations="
                       f"{stage.out.iterations} wall_s={wall:.1f} status={stage.out.status} start=cold "
