@@ -12,7 +12,7 @@ mesh:
   road: interpolated
 start:
   speed_mps: 15.0
-objective:
+objective:                # the default is 1e-2 (see README); the short-sector tests and baselines are measured at 1e-3
   steer_rate_weight: 1.0e-3
   torque_rate_weight: 1.0e-3
 solver:

@@ -13,8 +13,8 @@ mesh:
 start:
   speed_mps: 15.0
 objective:
-  steer_rate_weight: 1.0e-3
-  torque_rate_weight: 1.0e-3
+  steer_rate_weight: 1.0e-2
+  torque_rate_weight: 1.0e-2
 solver:
   linear_solver: mumps
   tol: 1.0e-6

@@ -172,24 +172,29 @@ def test_ladder_nodes_halve_while_the_spacing_allows():
 
 
 @pytest.mark.slow
-def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(aba_results, tmp_path):
-    """With the ladder's coarse spacing opened to 8 m, the N = 80 multibody is started from its own
-    N = 40 solution (resampled) instead of the mapped double-track; the result records the ladder,
-    and the fine mesh reaches the direct start's optimum (measured: 58 iterations at N = 40, 254 at
-    N = 80, 9.1886996 against 9.1886997 s). With the body-fixed aero the N = 80 solve from the
-    ladder ended Infeasible_Problem_Detected after 446 iterations. On the 2 km sectors the ladder's
-    levels are 4-5 m; see the benchmark."""
-    out = tmp_path / "ladder.h5"
-    invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
-           "--set", "solver.multibody_coarse_spacing_m=8")
-    with h5py.File(out) as f, h5py.File(aba_results[80]) as g:
+def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(tmp_path):
+    """The demo at N = 160 (its curvature placement, 1.8 m): the ladder's default 5 m opens one coarse
+    level, N = 80, whose solution (resampled) starts N = 160 instead of the mapped double-track. The
+    result records the ladder, and the fine mesh reaches the optimum of the direct start (ladder off)
+    in fewer iterations: measured 8.8218024 s both, 19 iterations after the coarse level's 260, against
+    55. Both meshes resolve the vertical dynamics (the sector-time test). On the unresolved uniform
+    N = 40 to 80 (3.6-7.2 m) the ladder ended in another local optimum once the MUMPS ordering changed
+    (9.2085 against the direct 9.1887 s, measured): the ladder's levels on the 2 km sectors are 4 m and
+    finer."""
+    paths = {}
+    for name, extra in (("ladder", []), ("direct", ["--set", "solver.multibody_coarse_spacing_m=null"])):
+        paths[name] = tmp_path / f"{name}.h5"
+        result = invoke("solve", DEMO, "--model", "aba", "--nodes", 160, "--out", paths[name], "--quiet", *extra)
+        assert result.exit_code == 0, result.output
+    with h5py.File(paths["ladder"]) as f, h5py.File(paths["direct"]) as g:
         ladder, direct = f["aba"], g["aba"]
         assert direct.attrs["status"] == "converged" and direct.attrs["coarse_iterations"] == 0
-        assert list(ladder.attrs["ladder_nodes"]) == [41] and ladder.attrs["ladder_status"] == "converged"
+        assert list(ladder.attrs["ladder_nodes"]) == [81] and ladder.attrs["ladder_status"] == "converged"
         assert ladder.attrs["coarse_iterations"] > 0
-        assert ladder.attrs["warm_started_from"] == "dt" and ladder.attrs["nodes"] == 81
+        assert ladder.attrs["warm_started_from"] == "dt" and ladder.attrs["nodes"] == 161
         assert ladder.attrs["status"] == "converged"
         assert ladder.attrs["lap_time_s"] == pytest.approx(direct.attrs["lap_time_s"], rel=1e-6)
+        assert ladder.attrs["iterations"] < direct.attrs["iterations"]
 
 
 @pytest.mark.slow

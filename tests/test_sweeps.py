@@ -196,15 +196,17 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
 
 @pytest.mark.slow
 def test_interrupted_sweep_keeps_finished_points_and_resumes(tmp_path):
-    """SIGINT (Ctrl-C) once the first of 6 points is written: exit 130, the finished points' files intact
-    and readable, no temporary file left; the rerun solves only the rest."""
+    """SIGINT (Ctrl-C) once the first of 12 points is written: exit 130, the finished points' files intact
+    and readable, no temporary file left; the rerun solves only the rest. (With 6 points at N = 60 the
+    warm-started points took 3-4 iterations, 0.05-0.1 s each, and the sweep could finish before the
+    signal arrived; at N = 200 the 11 warm points take over a second.)"""
     import signal
     import subprocess
     import sys
     import time
 
-    values = "car.aero.cl=3.0,3.05,3.1,3.15,3.2,3.25"
-    args = [str(Path(sys.executable).parent / "mltp"), "sweep", str(DEMO), "--set", values, "--nodes", "60",
+    values = "car.aero.cl=" + ",".join(f"{3.0 + 0.05 * i:.2f}" for i in range(12))
+    args = [str(Path(sys.executable).parent / "mltp"), "sweep", str(DEMO), "--set", values, "--nodes", "200",
             "-o", str(tmp_path)]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.monotonic() + 300
@@ -215,11 +217,11 @@ def test_interrupted_sweep_keeps_finished_points_and_resumes(tmp_path):
     assert proc.returncode == 130, output
     assert "Traceback" not in output
     done = list(tmp_path.glob("aero.cl=*.h5"))
-    assert 1 <= len(done) < 6
+    assert 1 <= len(done) < 12
     for path in done:
         with h5py.File(path) as f:
             assert f["dt"].attrs["status"] == "converged"
     assert not list(tmp_path.glob("*.tmp*"))
-    rerun = runner.invoke(app, ["sweep", str(DEMO), "--set", values, "--nodes", "60", "-o", str(tmp_path)])
+    rerun = runner.invoke(app, ["sweep", str(DEMO), "--set", values, "--nodes", "200", "-o", str(tmp_path)])
     assert rerun.exit_code == 0, rerun.output
-    assert f"{6 - len(done)} solved, {len(done)} already done" in rerun.output
+    assert f"{12 - len(done)} solved, {len(done)} already done" in rerun.output

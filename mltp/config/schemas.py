@@ -303,10 +303,10 @@ class Start(_Schema):
 
 class Objective(_Schema):
     steer_rate_weight: float = _f(
-        "weight of the penalty on steering changes between intervals [s]", default=1e-3, ge=0
+        "weight of the penalty on steering changes between intervals [s]", default=1e-2, ge=0
     )
     torque_rate_weight: float = _f(
-        "weight of the penalty on torque changes between intervals [s]", default=1e-3, ge=0
+        "weight of the penalty on torque changes between intervals [s]", default=1e-2, ge=0
     )
 
 

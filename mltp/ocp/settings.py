@@ -27,10 +27,17 @@ class StartSettings:
 
 @dataclass(frozen=True)
 class ObjectiveSettings:
-    """Cost = sum h_k + control-rate penalties (paper eq. 30, with the lap time, not h_k^2)."""
+    """Cost = sum h_k + control-rate penalties (paper eq. 30, with the lap time, not h_k^2).
 
-    steer_rate_weight: float = 1e-3  # on ((delta_k - delta_{k-1}) / delta_scale)^2
-    torque_rate_weight: float = 1e-3  # on ((T_k - T_{k-1}) / T_scale)^2
+    The penalties also condition the NLP. The multibody on Mount Panorama at 4 m, from the mapped 1 m
+    double-track, with weights of 1e-3: within 0.005 % of its final sector time after about 85
+    iterations, then IPOPT cycled (full steps, the suspension rows of two intervals violated by 1.6)
+    until it converged after 447. With 1e-2: 44 iterations, the sector time 0.008 % longer (46.4392
+    against 46.4354 s); with 1e-1: 25, +0.04 %. (MUMPS at its default ordering in these runs.)
+    """
+
+    steer_rate_weight: float = 1e-2  # on ((delta_k - delta_{k-1}) / delta_scale)^2
+    torque_rate_weight: float = 1e-2  # on ((T_k - T_{k-1}) / T_scale)^2
 
 
 @dataclass(frozen=True)

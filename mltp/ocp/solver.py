@@ -128,6 +128,15 @@ def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
         "ipopt.nlp_scaling_method": "gradient-based",
         "print_time": False,
     }
+    if settings.linear_solver == "mumps":
+        # quasi-dense approximate minimum degree ordering (ICNTL(7) = 6) with a pivot tolerance of 1e-3:
+        # on the multibody at 1 m on Mount Panorama, 6 iterations from one start spent 40 s in the KKT
+        # solves with MUMPS's own choice (METIS) and IPOPT's pivot tolerance 1e-6, 24 s with METIS and
+        # 1e-4, 10 s with this. The ordering at 1e-6 left the double-track on the short sector at N = 80
+        # at 3,000 iterations (72 with METIS, 71 with this); at 1e-4 a warm-started multibody at N = 40
+        # in test_sensitivity ended Infeasible_Problem_Detected.
+        opts["ipopt.mumps_pivot_order"] = 6
+        opts["ipopt.mumps_pivtol"] = 1e-3
     if warm:
         opts.update({
             "ipopt.warm_start_init_point": "yes",
