@@ -197,10 +197,9 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
 @pytest.mark.slow
 def test_interrupted_sweep_keeps_finished_points_and_resumes(tmp_path):
     """SIGINT (Ctrl-C) once the first of 12 points is written: exit 130, the finished points' files intact
-    and readable, no temporary file left; the rerun solves only the rest. (With 6 points at N = 60 the
-    warm-started points took 3-4 iterations, 0.05-0.1 s each, and the sweep could finish before the
-    signal arrived; at N = 200 the 11 warm points took 3.3 s, 3-7 iterations each, measured with a
-    benchmark running beside.)"""
+    and readable, no temporary file left; the rerun solves only the rest. (12 points at N = 200: the 11
+    warm points take about 3.3 s. It has failed intermittently, the sweep solving every point and exiting
+    0 after the signal was sent 3 s before its end: a SIGINT lost somewhere, not yet found.)"""
     import signal
     import subprocess
     import sys
