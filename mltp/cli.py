@@ -16,6 +16,7 @@ from rich.console import Console
 from rich.live import Live
 from rich.table import Table
 
+from mltp import interrupt
 from mltp.config import InputError, json_schema, load_run
 from mltp.config.errors import Problem
 from mltp.track.ribbon import TrackError
@@ -104,7 +105,8 @@ def solve(
     opt = _parse_optimize(optimize) if optimize is not None else None
     progress = None if (quiet or as_json) else _IpoptProgress(err)
     try:
-        result = solve_case(run, model=model, warm_start=warm_start, progress=progress, optimize=opt)
+        with interrupt.deferred():
+            result = solve_case(run, model=model, warm_start=warm_start, progress=progress, optimize=opt)
     except InputError as e:
         _fail_input(e)
     except KeyboardInterrupt:
@@ -377,8 +379,9 @@ def sweep(
                        last=f"[{style}]#{outcome.position} {outcome.status}[/] {outcome.wall_s:.1f} s")
 
         try:
-            result = run_sweep(config, axes, out_dir, model=model, base_overrides=base, workers=workers,
-                               scheduler=scheduler, on_point=on_point)
+            with interrupt.deferred():
+                result = run_sweep(config, axes, out_dir, model=model, base_overrides=base, workers=workers,
+                                   scheduler=scheduler, on_point=on_point)
         except InputError as e:
             bar.stop()
             _fail_input(e)
@@ -414,10 +417,13 @@ def regress(
         _fail_input(InputError([Problem(source=str(baselines), key="", expected="an existing baselines YAML file")]))
     try:
         cases = load_baselines(baselines)
-        with err.status("solving the regression cases") as status:
+        with err.status("solving the regression cases") as status, interrupt.deferred():
             outcomes = run_regression(cases, on_case=lambda o: status.update(f"done: {o.case.name}"))
     except InputError as e:
         _fail_input(e)
+    except KeyboardInterrupt:
+        err.print("[red]interrupted[/]")
+        raise typer.Exit(130)
     table = Table(title=f"regression {baselines}")
     for col in ("case", "status", "expected [s]", "got [s]", "difference [s]", "tolerance [s]", "result"):
         table.add_column(col, justify="left" if col in ("case", "status", "result") else "right")

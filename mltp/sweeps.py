@@ -33,6 +33,7 @@ import h5py
 import numpy as np
 import yaml
 
+from mltp import interrupt
 from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
 from mltp.config.errors import OVERRIDE_SOURCE
 from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
@@ -290,6 +291,7 @@ def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[
             outcome = solve_task(task, model)
             frontier.record(outcome)
             emit(outcome)
+            interrupt.raise_if_requested()
             last = outcome.position
         return
     ctx = mp.get_context("spawn")
@@ -306,6 +308,7 @@ def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[
                 inboxes[i].put(task)
                 busy[i] = task.position
         while busy:
+            interrupt.raise_if_requested()
             try:
                 worker, outcome = outbox.get(timeout=0.5)
             except queue.Empty:
@@ -353,7 +356,12 @@ def execute_dask(jobs: Sequence[Job], model: str, address: str, workers: int | N
 
         for _ in range(slots):
             submit(frontier.next())
-        for future in running:
+        while not running.is_empty():
+            interrupt.raise_if_requested()
+            if not running.has_ready():
+                time.sleep(0.2)
+                continue
+            future = next(running)
             try:
                 outcome = future.result()
             except Exception as exc:  # the worker died or the task could not run

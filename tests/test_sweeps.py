@@ -198,8 +198,9 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
 def test_interrupted_sweep_keeps_finished_points_and_resumes(tmp_path):
     """SIGINT (Ctrl-C) once the first of 12 points is written: exit 130, the finished points' files intact
     and readable, no temporary file left; the rerun solves only the rest. (12 points at N = 200: the 11
-    warm points take about 3.3 s. It has failed intermittently, the sweep solving every point and exiting
-    0 after the signal was sent 3 s before its end: a SIGINT lost somewhere, not yet found.)"""
+    warm points take about 3.3 s. It failed intermittently, the sweep solving every point and exiting 0,
+    while Python's handler raised KeyboardInterrupt wherever the signal came, and one raised in a
+    finaliser is dropped: see `mltp.interrupt` and tests/test_interrupt.py.)"""
     import signal
     import subprocess
     import sys

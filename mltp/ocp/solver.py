@@ -4,16 +4,14 @@ Non-convergence is data, not an exception: `solve` returns IPOPT's return status
 """
 from __future__ import annotations
 
-import signal
-import threading
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Callable
 
 import casadi as ca
 import numpy as np
 
+from mltp import interrupt
 from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.transcription import Transcription
@@ -55,7 +53,6 @@ class _ProgressCallback(ca.Callback):
         self._lbg, self._ubg = lbg, ubg
         self._report = report
         self._iteration = 0
-        self.interrupted = False
         self._t0 = time.perf_counter()
         self.construct("progress", {})
 
@@ -64,7 +61,6 @@ class _ProgressCallback(ca.Callback):
         self._lbg, self._ubg = lbg, ubg
         self._iteration = 0
         self._t0 = time.perf_counter()
-        self.interrupted = False
 
     def get_n_in(self):
         return ca.nlpsol_n_out()
@@ -82,36 +78,14 @@ class _ProgressCallback(ca.Callback):
         return ca.Sparsity.dense(self._dims[ca.nlpsol_out(i)], 1)
 
     def eval(self, arg):
-        if self.interrupted:
-            return [1]  # non-zero: IPOPT stops with User_Requested_Stop
+        if interrupt.requested():
+            return [1]  # non-zero: IPOPT stops with User_Requested_Stop; `solve` then raises KeyboardInterrupt
         g = np.asarray(arg[ca.nlpsol_out().index("g")]).ravel()
         viol = np.maximum(np.maximum(self._lbg - g, g - self._ubg), 0.0)
         self._report(IterationInfo(self._iteration, float(arg[ca.nlpsol_out().index("f")]),
                                    float(viol.max(initial=0.0)), time.perf_counter() - self._t0))
         self._iteration += 1
         return [0]
-
-
-@contextmanager
-def _stop_on_sigint(callback: _ProgressCallback):
-    """Ctrl-C during a solve: IPOPT stops at its next iteration and `Solver.solve` raises
-    KeyboardInterrupt. (A KeyboardInterrupt raised inside casadi is turned into the status
-    NonIpopt_Exception_Thrown and the solve returns as if it had failed: a sweep recorded the point as
-    failed and went on.) Signal handlers belong to the main thread; elsewhere nothing changes."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum, frame):
-        callback.interrupted = True
-
-    previous = signal.signal(signal.SIGINT, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if callback.interrupted:
-        raise KeyboardInterrupt
 
 
 def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
@@ -205,7 +179,7 @@ class Solver:
             args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(len(pb.lbw))
         t0 = time.perf_counter()
         try:
-            with _stop_on_sigint(callback):
+            with interrupt.deferred():
                 sol = solver(**args)
         finally:
             forward.target = None
