@@ -7,7 +7,7 @@ Inside casadi it becomes a failed solve. `deferred()` replaces the handler by on
 the request; `raise_if_requested()` turns the request into KeyboardInterrupt in ordinary control
 flow: IPOPT's iteration callback stops the solve, and the end of each solve, each finished sweep
 point and the end of `deferred()` raise it. The handler belongs to the main thread; in other
-threads `deferred()` changes nothing.
+threads, and where SIGINT is ignored, `deferred()` changes nothing.
 """
 from __future__ import annotations
 
@@ -35,8 +35,8 @@ def deferred():
     KeyboardInterrupt, also in place of an error the interruption caused (a compiler killed by the
     same Ctrl-C). The outermost block starts with no request."""
     global _depth
-    if threading.current_thread() is not threading.main_thread():
-        yield
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        yield  # a process that ignores SIGINT (a sweep's worker) keeps ignoring it
         return
     if _depth == 0:
         _requested.clear()

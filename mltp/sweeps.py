@@ -21,6 +21,7 @@ import itertools
 import multiprocessing as mp
 import os
 import queue
+import signal
 import tempfile
 import threading
 import time
@@ -272,6 +273,9 @@ def solve_task(task: Task, model: str) -> Outcome:
 
 
 def _worker_process(model: str, inbox, outbox, worker: int) -> None:
+    """A local worker. A terminal's Ctrl-C reaches the whole process group; the parent alone answers
+    it (it stops handing out points and ends the workers), so the workers ignore SIGINT."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     while (task := inbox.get()) is not None:
         outbox.put((worker, solve_task(task, model)))
 

@@ -87,3 +87,14 @@ def test_ctrl_c_during_ipopt_stops_it_at_the_next_iteration(car):
     assert seen == [0, 1, 2, 3]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     assert solve(tr, w0, model.param_values, TEST_SOLVER).converged  # the next solve starts clean
+
+
+def test_an_ignored_sigint_stays_ignored():
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with interrupt.deferred():
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+            os.kill(os.getpid(), signal.SIGINT)
+        assert not interrupt.requested()
+    finally:
+        signal.signal(signal.SIGINT, previous)
