@@ -6,11 +6,11 @@ cases:
   model: dt
   expected_s: 8.785827
   tolerance_s: 0.001
-- name: short-dt-60-brakes-0.65
+- name: short-dt-120-brakes-0.65
   config: ../../configs/demo.yaml
-  overrides: [mesh.nodes=60, mesh.spacing_m=null, car.brakes.balance=0.65]
+  overrides: [mesh.nodes=120, mesh.spacing_m=null, car.brakes.balance=0.65]
   model: dt
-  expected_s: 8.826298
+  expected_s: 8.849426
   tolerance_s: 0.001
 - name: short-aba-80
   config: ../../configs/demo.yaml
