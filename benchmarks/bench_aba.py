@@ -46,7 +46,8 @@ def _line(model, name, m, wall, start):
 
 
 def _progress(stage: str, info) -> None:
-    """Every 25th IPOPT iteration on stderr (a cold 1 m solve runs for many minutes)."""
+    """Every 25th IPOPT iteration of each stage (double-track, ladder levels, final mesh) on stderr:
+    a 1 m solve runs for minutes."""
     if info.iteration % 25 == 0:
         print(f"  {stage}: iteration {info.iteration}, objective {info.objective:.4f}, "
               f"inf_pr {info.inf_pr:.1e}, {info.elapsed_s:.0f} s", file=sys.stderr, flush=True)
@@ -91,7 +92,7 @@ def main() -> int:
             run = load_run(path)
             if "warm" in starts:
                 t0 = time.perf_counter()
-                result = solve_case(run, model="aba")
+                result = solve_case(run, model="aba", progress=_progress)
                 wall = time.perf_counter() - t0
                 _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
                 _line("aba", run.ribbon.name, result.models["aba"], wall, "warm")
