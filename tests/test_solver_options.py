@@ -13,3 +13,36 @@ def test_mumps_gets_the_qamd_ordering_and_a_raised_pivot_tolerance_that_a_config
     assert spral["ipopt.warm_start_init_point"] == "yes" and spral["ipopt.mu_init"] == 1e-4
     own = ipopt_options(SolverSettings(extra_options={"mumps_pivot_order": 5, "mumps_pivtol": 1e-6}), warm=False)
     assert own["ipopt.mumps_pivot_order"] == 5 and own["ipopt.mumps_pivtol"] == 1e-6
+
+
+def test_a_primal_start_begins_at_the_given_point_where_a_cold_one_is_pushed_into_the_bounds():
+    """min x0 + (x1 - 1/2)^2 with x0 >= -1 and x0 + x1 <= 1, started at its optimum (-1, 1/2): with
+    `primal_warm` IPOPT's first iterate (iteration 0 of the progress callback) is the start within
+    the warm-start push of 1e-6, and the solve converges there; a cold start is pushed 1e-2 off the
+    active bound."""
+    from types import SimpleNamespace
+
+    import casadi as ca
+    import numpy as np
+
+    from mltp.ocp.solver import Solver
+
+    x, p = ca.SX.sym("x", 2), ca.SX.sym("p", 0)
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 1)
+    f, g = x[0] + (x[1] - 0.5) ** 2, x[0] + x[1]
+    nlp = {"x": x, "p": p, "f": f, "g": g}
+    jac_g = ca.Function("nlp_jac_g", [x, p], [g, ca.jacobian(g, x)], ["x", "p"], ["g", "jac_g_x"])
+    hess = ca.triu(ca.hessian(lam_f * f + lam_g.T @ g, x)[0])
+    hess_lag = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess], ["x", "p", "lam_f", "lam_g"],
+                           ["triu_hess_gamma_x_x"])
+    problem = SimpleNamespace(nlp=nlp, lbw=np.array([-1.0, -np.inf]), ubw=np.array([np.inf, np.inf]),
+                              lbg=np.array([-np.inf]), ubg=np.array([1.0]))
+    solver = Solver(problem, SolverSettings(), jac_g=jac_g, hess_lag=hess_lag)
+    first = {}
+    for primal in (True, False):
+        seen = []
+        out = solver.solve(np.array([-1.0, 0.5]), np.zeros(0), primal_warm=primal, progress=seen.append)
+        assert out.converged and abs(out.objective + 1.0) < 1e-6
+        first[primal] = seen[0].objective
+    assert abs(first[True] + 1.0) < 2e-6
+    assert first[False] + 1.0 > 5e-3
