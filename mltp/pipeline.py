@@ -31,7 +31,7 @@ from mltp.ocp.model_mapping import dt_to_aba
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
-from mltp.ocp.solver import CONVERGED, PRIMAL, PRIMAL_CENTRED, IterationInfo, Solver, SolverOutput
+from mltp.ocp.solver import CONVERGED, IterationInfo, Solver, SolverOutput
 from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
 from mltp.ocp.warmstart import cold_trajectory, resample
 from mltp.results.h5io import read_trajectory
@@ -78,29 +78,29 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
-           primal_start: str | None = None) -> StageOutput:
-    """One NLP solved from `guess`, cold or with `primal_start` (`Solver.solve`). A primal start that
-    fails is retried once from the same guess with the cold-start options (barrier 0.1, the start
-    pushed into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start
-    options left the mapped double-track within 10 iterations (infeasibility 1 to 470) and ended
+           primal_warm: bool = False) -> StageOutput:
+    """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
+    is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
+    into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
+    left the mapped double-track within 10 iterations (infeasibility 1 to 470) and ended
     Infeasible_Problem_Detected after 377, the cold ones converged in 13. The iterations reported are
     both tries' (`first_try` keeps the failed one's status and count)."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
     solver = Solver(tr, settings.solver)
     out, first_try = _solve_or_retry_cold(
-        lambda start: solver.solve(tr.pack(guess), p, primal_start=start, progress=report), primal_start)
+        lambda warm: solver.solve(tr.pack(guess), p, primal_warm=warm, progress=report), primal_warm)
     return StageOutput(tr, out, tr.unpack(out.w), first_try)
 
 
-def _solve_or_retry_cold(solve_once: Callable[[str | None], SolverOutput],
-                         primal_start: str | None) -> tuple[SolverOutput, tuple[str, int] | None]:
-    """`solve_once(primal_start)`, and when a primal start fails (see `_stage`), `solve_once(None)`."""
-    out = solve_once(primal_start)
-    if primal_start is None or out.status in NO_RETRY:
+def _solve_or_retry_cold(solve_once: Callable[[bool], SolverOutput],
+                         primal_warm: bool) -> tuple[SolverOutput, tuple[str, int] | None]:
+    """`solve_once(primal_warm)`, and when a primal warm start fails (see `_stage`), `solve_once(False)`."""
+    out = solve_once(primal_warm)
+    if not primal_warm or out.status in NO_RETRY:
         return out, None
     first_try = (out.status, out.iterations)
-    out = solve_once(None)
+    out = solve_once(False)
     return dataclasses.replace(out, iterations=out.iterations + first_try[1]), first_try
 
 
@@ -280,10 +280,8 @@ def ladder_nodes(n_intervals: int, length: float, coarse_spacing: float | None) 
 
 
 def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_traj: Trajectory,
-                    aba: VehicleModel, p: np.ndarray, progress: Progress | None) -> tuple[Trajectory, str, dict]:
-    """The multibody's start on `frames` from the double-track solution there, how to start IPOPT
-    from it (`Solver.solve`'s primal_start: PRIMAL_CENTRED for the mapping, PRIMAL for a resampled
-    ladder level), and facts about it.
+                    aba: VehicleModel, p: np.ndarray, progress: Progress | None) -> tuple[Trajectory, dict]:
+    """The multibody's start on `frames` from the double-track solution there, and facts about it.
 
     Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
     NLP: at 2.5 m on Mount Panorama IPOPT took 204 iterations into a slow local optimum (steering
@@ -305,18 +303,17 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
             guess = _mapped(resample(dt_traj, frames.s, col, level.s, col), level, dt, aba, run.car, col, settings)
         else:
             guess = resample(traj, s, col, level.s, col)
-        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress,
-                       primal_start=PRIMAL_CENTRED if traj is None else PRIMAL)
+        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True)
         iterations.append(stage.out.iterations)
         info.update(coarse_iterations=sum(iterations), coarse_nodes=levels[0] + 1,
                     ladder_nodes=np.array(levels[:len(iterations)]) + 1, ladder_iterations=np.array(iterations),
                     ladder_status=stage.out.status)
         if not stage.out.converged:
-            return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), PRIMAL_CENTRED, info
+            return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
         traj, s = stage.traj, level.s
     if traj is None:
-        return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), PRIMAL_CENTRED, info
-    return resample(traj, s, col, frames.s, col), PRIMAL, info
+        return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
+    return resample(traj, s, col, frames.s, col), info
 
 
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
@@ -330,16 +327,16 @@ def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
     the same mesh (`--warm-start` of a file with an /aba group: 5 iterations instead of 43 after a
     brake-balance change on the demo at N = 40), else from the double-track solution mapped node by
     node (quasi-static suspension, pitch and roll balanced at every collocation point, through the
-    mesh ladder of `multibody_start`). Either start is primal only (`Solver.solve`'s primal_start)."""
+    mesh ladder of `multibody_start`). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
     settings = run.settings
     if earlier is not None:
         traj, s_old, col_old = earlier
         col = collocation(settings.mesh.scheme, settings.mesh.degree)
         guess = resample(traj, s_old, col_old, frames.s, col)  # the identity on the same mesh and scheme
-        start, info = PRIMAL, {"coarse_iterations": 0, "coarse_nodes": 0}
+        info = {"coarse_iterations": 0, "coarse_nodes": 0}
     else:
-        guess, start, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
-    return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_start=start), info
+        guess, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
+    return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True), info
 
 
 def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
@@ -446,20 +443,18 @@ class CaseSolver:
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
                 first_try = None
             else:
-                primal = PRIMAL if name == "aba" else None
                 if guess is not None and name in guess:
                     traj, s_old, col_old = guess[name]
                     trajectory = resample(traj, s_old, col_old, self.frames.s, self.colloc)
                 elif name == "aba":
-                    trajectory, primal, info = multibody_start(run, self.frames, self.nlps["dt"].model, dt_traj,
-                                                               kept.model, p, progress)
+                    trajectory, info = multibody_start(run, self.frames, self.nlps["dt"].model, dt_traj,
+                                                       kept.model, p, progress)
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
                 out, first_try = _solve_or_retry_cold(
-                    lambda how: kept.solver.solve(kept.tr.pack(trajectory), p, primal_start=how,
-                                                  progress=report),
-                    primal)
+                    lambda warm: kept.solver.solve(kept.tr.pack(trajectory), p, primal_warm=warm, progress=report),
+                    name == "aba")
             stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try)
             if name == "dt":
                 dt_traj = stage.traj

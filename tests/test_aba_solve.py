@@ -226,31 +226,30 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
         assert abs(aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0) < 0.03
 
 
-def test_failed_primal_start_is_retried_once_with_the_cold_options():
-    from mltp.ocp.solver import PRIMAL, PRIMAL_CENTRED, SolverOutput
+def test_failed_primal_warm_start_is_retried_once_with_the_cold_options():
+    from mltp.ocp.solver import SolverOutput
     from mltp.pipeline import _solve_or_retry_cold
 
     def fake(first_status):
         calls = []
 
-        def solve_once(start):
-            calls.append(start)
-            status = first_status if start is not None else "converged"
-            return SolverOutput(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, status, 30 if start else 13, 1.0)
+        def solve_once(warm):
+            calls.append(warm)
+            status = first_status if warm else "converged"
+            return SolverOutput(np.zeros(1), np.zeros(1), np.zeros(1), 0.0, status, 30 if warm else 13, 1.0)
         return solve_once, calls
 
-    for primal in (PRIMAL, PRIMAL_CENTRED):
-        solve_once, calls = fake("Infeasible_Problem_Detected")
-        out, first = _solve_or_retry_cold(solve_once, primal)
-        assert calls == [primal, None] and out.converged and out.iterations == 43
-        assert first == ("Infeasible_Problem_Detected", 30)
+    solve_once, calls = fake("Infeasible_Problem_Detected")
+    out, first = _solve_or_retry_cold(solve_once, True)
+    assert calls == [True, False] and out.converged and out.iterations == 43
+    assert first == ("Infeasible_Problem_Detected", 30)
     for status in ("converged", "Maximum_WallTime_Exceeded", "Solved_To_Acceptable_Level"):
         solve_once, calls = fake(status)
-        out, first = _solve_or_retry_cold(solve_once, PRIMAL)
-        assert calls == [PRIMAL] and first is None and out.iterations == 30
+        out, first = _solve_or_retry_cold(solve_once, True)
+        assert calls == [True] and first is None and out.iterations == 30
     solve_once, calls = fake("Infeasible_Problem_Detected")
-    out, first = _solve_or_retry_cold(solve_once, None)  # a cold solve is not retried
-    assert calls == [None] and first is None
+    out, first = _solve_or_retry_cold(solve_once, False)  # a cold solve is not retried
+    assert calls == [False] and first is None
 
 
 @pytest.mark.slow

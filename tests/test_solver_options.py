@@ -1,24 +1,24 @@
 """IPOPT's options as `mltp.ocp.solver.ipopt_options` builds them from the settings."""
 from mltp.ocp.settings import SolverSettings
-from mltp.ocp.solver import COLD, PRIMAL, PRIMAL_CENTRED, PRIMAL_DUAL, ipopt_options
+from mltp.ocp.solver import ipopt_options
 
 
 def test_mumps_gets_the_qamd_ordering_and_a_raised_pivot_tolerance_that_a_config_can_override():
-    opts = ipopt_options(SolverSettings(), COLD)
+    opts = ipopt_options(SolverSettings(), warm=False)
     assert opts["ipopt.linear_solver"] == "mumps"
     assert opts["ipopt.mumps_pivot_order"] == 6 and opts["ipopt.mumps_pivtol"] == 1e-3
     assert "ipopt.warm_start_init_point" not in opts
-    spral = ipopt_options(SolverSettings(linear_solver="spral"), PRIMAL_DUAL)
+    spral = ipopt_options(SolverSettings(linear_solver="spral"), warm=True)
     assert not any(k.startswith("ipopt.mumps_") for k in spral)
     assert spral["ipopt.warm_start_init_point"] == "yes" and spral["ipopt.mu_init"] == 1e-4
-    own = ipopt_options(SolverSettings(extra_options={"mumps_pivot_order": 5, "mumps_pivtol": 1e-6}), COLD)
+    own = ipopt_options(SolverSettings(extra_options={"mumps_pivot_order": 5, "mumps_pivtol": 1e-6}), warm=False)
     assert own["ipopt.mumps_pivot_order"] == 5 and own["ipopt.mumps_pivtol"] == 1e-6
 
 
 def test_a_primal_start_begins_at_the_given_point_where_a_cold_one_is_pushed_into_the_bounds():
     """min x0 + (x1 - 1/2)^2 with x0 >= -1 and x0 + x1 <= 1, started at its optimum (-1, 1/2): with
-    either primal start IPOPT's first iterate (iteration 0 of the progress callback) is the start
-    within the push of 1e-6, and the solve converges there; a cold start is pushed 1e-2 off the
+    `primal_warm` IPOPT's first iterate (iteration 0 of the progress callback) is the start within
+    the warm-start push of 1e-6, and the solve converges there; a cold start is pushed 1e-2 off the
     active bound."""
     from types import SimpleNamespace
 
@@ -39,20 +39,10 @@ def test_a_primal_start_begins_at_the_given_point_where_a_cold_one_is_pushed_int
                               lbg=np.array([-np.inf]), ubg=np.array([1.0]))
     solver = Solver(problem, SolverSettings(), jac_g=jac_g, hess_lag=hess_lag)
     first = {}
-    for start in (PRIMAL, PRIMAL_CENTRED, None):
+    for primal in (True, False):
         seen = []
-        out = solver.solve(np.array([-1.0, 0.5]), np.zeros(0), primal_start=start, progress=seen.append)
+        out = solver.solve(np.array([-1.0, 0.5]), np.zeros(0), primal_warm=primal, progress=seen.append)
         assert out.converged and abs(out.objective + 1.0) < 1e-6
-        first[start] = seen[0].objective
-    assert abs(first[PRIMAL] + 1.0) < 2e-6 and abs(first[PRIMAL_CENTRED] + 1.0) < 2e-6
-    assert first[None] + 1.0 > 5e-3
-
-
-def test_the_centred_primal_start_keeps_the_point_and_starts_the_bound_multipliers_at_mu_over_slack():
-    opts = ipopt_options(SolverSettings(), PRIMAL_CENTRED)
-    assert "ipopt.warm_start_init_point" not in opts  # IPOPT's own initializer, with these settings:
-    assert opts["ipopt.bound_push"] == opts["ipopt.slack_bound_push"] == 1e-6
-    assert opts["ipopt.bound_frac"] == opts["ipopt.slack_bound_frac"] == 1e-6
-    assert opts["ipopt.bound_mult_init_method"] == "mu-based" and opts["ipopt.mu_init"] == 1e-4
-    assert opts["ipopt.constr_mult_init_max"] == 0.0  # constraint multipliers start at zero
-    assert ipopt_options(SolverSettings(), PRIMAL) == ipopt_options(SolverSettings(), PRIMAL_DUAL)
+        first[primal] = seen[0].objective
+    assert abs(first[True] + 1.0) < 2e-6
+    assert first[False] + 1.0 > 5e-3

@@ -88,26 +88,7 @@ class _ProgressCallback(ca.Callback):
         return [0]
 
 
-#: how IPOPT starts (`ipopt_options`, `Solver.solve`): COLD from its own initial point; PRIMAL from a
-#: solution of this NLP or one resampled from a neighbouring mesh, without multipliers; PRIMAL_CENTRED
-#: from a point of another model (the multibody from the mapped double-track), without multipliers;
-#: PRIMAL_DUAL from a primal-dual point
-COLD, PRIMAL, PRIMAL_CENTRED, PRIMAL_DUAL = "cold", "primal", "primal-centred", "primal-dual"
-
-
-def ipopt_options(settings: SolverSettings, start: str) -> dict:
-    """IPOPT's options for `settings` and a `start` (see COLD ... PRIMAL_DUAL).
-
-    PRIMAL and PRIMAL_DUAL use IPOPT's warm-start initializer, pushed 1e-6 into the bounds. PRIMAL's
-    multipliers are zero, pushed to 1e-6: the complementarity products of the active bounds start
-    near 1e-12, and IPOPT keeps the point's active set. PRIMAL_CENTRED keeps the point as closely
-    (IPOPT's own initializer, pushes 1e-6) with zero constraint multipliers, but starts every bound
-    multiplier at mu_init / slack, every product at the barrier parameter 1e-4, so that IPOPT may
-    leave the point's active set. Measured on the multibody's first ladder level (4 m) from the mapped 1 m double-track:
-    236 iterations with PRIMAL against 101 on the hill-climb, 106 against 51-74 on Mount
-    Panorama. From a resampled ladder level it is the other way round: the 2 m level took more than
-    450 iterations with PRIMAL_CENTRED against 333 on the hill-climb, 151-174 against 35 on
-    Mount Panorama."""
+def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
     opts = {
         "ipopt.linear_solver": settings.linear_solver,
         "ipopt.hessian_approximation": "exact",
@@ -130,17 +111,7 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         # in test_sensitivity ended Infeasible_Problem_Detected.
         opts["ipopt.mumps_pivot_order"] = 6
         opts["ipopt.mumps_pivtol"] = 1e-3
-    if start == PRIMAL_CENTRED:
-        opts.update({
-            "ipopt.bound_push": 1e-6,
-            "ipopt.bound_frac": 1e-6,
-            "ipopt.slack_bound_push": 1e-6,
-            "ipopt.slack_bound_frac": 1e-6,
-            "ipopt.bound_mult_init_method": "mu-based",
-            "ipopt.mu_init": 1e-4,
-            "ipopt.constr_mult_init_max": 0.0,
-        })
-    elif start in (PRIMAL, PRIMAL_DUAL):
+    if warm:
         opts.update({
             "ipopt.warm_start_init_point": "yes",
             "ipopt.mu_init": 1e-4,
@@ -158,8 +129,7 @@ class Solver:
     `problem` is a `Transcription` or any object with its `nlp`, `lbw`, `ubw`, `lbg`, `ubg` (read at
     every solve, so bounds may be changed in between); `jac_g` and `hess_lag` are the exact
     derivative Functions nlpsol takes (default: the transcription's block-assembled ones). The cold
-    and each start's IPOPT options (`ipopt_options`) need their own nlpsol instance; each is built on
-    first use and kept (PRIMAL and PRIMAL_DUAL share one).
+    and the warm-start IPOPT options need two nlpsol instances; each is built on first use and kept.
     """
 
     def __init__(self, problem, settings: SolverSettings, *, jac_g: ca.Function | None = None,
@@ -168,51 +138,43 @@ class Solver:
         self.settings = settings
         self._jac_g = jac_g
         self._hess_lag = hess_lag
-        self._instances: dict[str, tuple] = {}
+        self._instances: dict[bool, tuple] = {}
 
-    def _instance(self, start: str):
-        if start == PRIMAL:
-            start = PRIMAL_DUAL  # the same options
-        if start not in self._instances:
+    def _instance(self, warm: bool):
+        if warm not in self._instances:
             pb, st = self.problem, self.settings
             if self._jac_g is None:
                 self._jac_g = constraint_jacobian(pb, st.threads, st.compile)
             if self._hess_lag is None:
                 self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
-            opts = ipopt_options(st, start)
+            opts = ipopt_options(st, warm)
             opts["jac_g"], opts["hess_lag"] = self._jac_g, self._hess_lag
             forward = _Forward()
             callback = _ProgressCallback(len(pb.lbw), len(pb.lbg), pb.nlp["p"].numel(), pb.lbg, pb.ubg, forward)
             opts["iteration_callback"] = callback
-            self._instances[start] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
-        return self._instances[start]
+            self._instances[warm] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
+        return self._instances[warm]
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
-              lam_g0: np.ndarray | None = None, primal_start: str | None = None,
+              lam_g0: np.ndarray | None = None, primal_warm: bool = False,
               progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
-        """Primal start w0; with lam_g0 (and lam_w0) a PRIMAL_DUAL start from those multipliers, else
-        `primal_start` (PRIMAL or PRIMAL_CENTRED; None: COLD).
+        """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used.
 
-        Both primal starts keep the point. The cold start would push it 1e-2 into the bounds and
-        re-estimate the duals by least squares, whose large, wrong values needed Hessian
+        `primal_warm=True` without multipliers takes the warm-start options with zero multipliers:
+        for a start close to the optimum but with no duals (the multibody from the mapped
+        double-track), IPOPT then keeps the start instead of pushing it 1e-2 into the bounds and
+        re-estimating the duals by least squares, whose large, wrong values needed Hessian
         regularisation of 1e3-1e4 and drove the barrier parameter up to 1e2 (measured on Mount
-        Panorama at 5 m from the mapped double-track: 497 iterations, 76 with PRIMAL)."""
+        Panorama at 5 m: 76 iterations instead of 497)."""
         pb = self.problem
-        if lam_g0 is not None:
-            start = PRIMAL_DUAL
-        elif primal_start in (PRIMAL, PRIMAL_CENTRED):
-            start = primal_start
-        elif primal_start is None:
-            start = COLD
-        else:
-            raise ValueError(f"primal_start: expected {PRIMAL!r}, {PRIMAL_CENTRED!r} or None, got {primal_start!r}")
-        if start == PRIMAL:
+        if primal_warm and lam_g0 is None:
             lam_g0 = np.zeros(len(pb.lbg))
-        solver, callback, forward = self._instance(start)
+        warm = lam_g0 is not None
+        solver, callback, forward = self._instance(warm)
         callback.restart(pb.lbg, pb.ubg)
         forward.target = progress
         args = {"x0": w0, "p": p, "lbx": pb.lbw, "ubx": pb.ubw, "lbg": pb.lbg, "ubg": pb.ubg}
-        if lam_g0 is not None:
+        if warm:
             args["lam_g0"] = lam_g0
             args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(len(pb.lbw))
         t0 = time.perf_counter()
@@ -245,8 +207,8 @@ class _Forward:
 
 
 def solve(tr: Transcription, w0: np.ndarray, p: np.ndarray, settings: SolverSettings, *,
-          lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None, primal_start: str | None = None,
+          lam_w0: np.ndarray | None = None, lam_g0: np.ndarray | None = None, primal_warm: bool = False,
           progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
     """One solve with a solver built for it (see `Solver` to re-solve without rebuilding)."""
-    return Solver(tr, settings).solve(w0, p, lam_w0=lam_w0, lam_g0=lam_g0, primal_start=primal_start,
+    return Solver(tr, settings).solve(w0, p, lam_w0=lam_w0, lam_g0=lam_g0, primal_warm=primal_warm,
                                       progress=progress)
