@@ -1,6 +1,12 @@
-"""IPOPT's options as `mltp.ocp.solver.ipopt_options` builds them from the settings."""
+"""IPOPT's options as `mltp.ocp.solver.ipopt_options` builds them from the settings, and the start
+they give."""
+from types import SimpleNamespace
+
+import casadi as ca
+import numpy as np
+
 from mltp.ocp.settings import SolverSettings
-from mltp.ocp.solver import ipopt_options
+from mltp.ocp.solver import Solver, ipopt_options
 
 
 def test_mumps_gets_the_qamd_ordering_and_a_raised_pivot_tolerance_that_a_config_can_override():
@@ -20,13 +26,6 @@ def test_a_primal_start_begins_at_the_given_point_where_a_cold_one_is_pushed_int
     `primal_warm` IPOPT's first iterate (iteration 0 of the progress callback) is the start within
     the warm-start push of 1e-6, and the solve converges there; a cold start is pushed 1e-2 off the
     active bound."""
-    from types import SimpleNamespace
-
-    import casadi as ca
-    import numpy as np
-
-    from mltp.ocp.solver import Solver
-
     x, p = ca.SX.sym("x", 2), ca.SX.sym("p", 0)
     lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", 1)
     f, g = x[0] + (x[1] - 0.5) ** 2, x[0] + x[1]
