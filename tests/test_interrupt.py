@@ -58,8 +58,8 @@ def test_an_error_caused_by_the_interruption_is_reported_as_the_interruption():
 
 
 def test_ctrl_c_during_ipopt_stops_it_at_the_next_iteration(car):
-    """The solve (DT, 40 intervals, 22 iterations to converge uninterrupted) is stopped where the SIGINT came, and
-    `solve` raises KeyboardInterrupt instead of returning a failed status."""
+    """The solve (DT, 40 intervals, 22 iterations to converge uninterrupted) is stopped where the
+    SIGINT came, and `solve` raises KeyboardInterrupt instead of returning a failed status."""
     from conftest import ROOT, TEST_SOLVER
     from mltp.config import load_track
     from mltp.ocp.collocation import collocation
