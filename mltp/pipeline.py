@@ -74,7 +74,8 @@ def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
 
 def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settings: RunSettings) -> Transcription:
     h_scale = float(np.mean(np.diff(frames.s))) / 20.0
-    return transcribe(model, frames, settings.mesh, settings.start, settings.objective, car.half_width, h_scale)
+    return transcribe(model, frames, settings.mesh, settings.start, settings.objective, car.half_width, h_scale,
+                      settings.solver.threads)
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,

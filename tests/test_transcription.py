@@ -10,6 +10,7 @@ from scipy.integrate import solve_ivp
 from conftest import ROOT
 from mltp.config import load_track
 from mltp.ocp.collocation import collocation
+from mltp.ocp.compiled import compiler
 from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
 from mltp.ocp.transcription import road_vectors, transcribe
@@ -51,6 +52,30 @@ def test_block_derivatives_equal_casadi_ad(car, scheme, track):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * scale)
     np.testing.assert_allclose(np.asarray(g_blk).ravel(),
                                np.asarray(ca.Function("g", [x, tr.nlp["p"]], [g])(w, p)).ravel(), atol=1e-12)
+
+
+@pytest.mark.skipif(compiler() is None, reason="no C compiler")
+def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, monkeypatch):
+    """The solver's default: block derivatives compiled (host-tuned flags, cached) and mapped on 2
+    threads give the SX virtual machine's numbers; a second build reuses the cached libraries."""
+    monkeypatch.setenv("MLTP_CACHE", str(tmp_path))
+    tr, w0 = _small_problem(car, "short", "radau")
+    rng = np.random.default_rng(2)
+    w = w0 + 0.05 * rng.standard_normal(w0.size)
+    p = tr.model.param_values
+    lam_g = rng.standard_normal(tr.n_constraints)
+    reference = (constraint_jacobian(tr)(w, p)[1], lagrangian_hessian(tr)(w, p, 0.7, lam_g))
+    compiled = (constraint_jacobian(tr, threads=2, compiled=True)(w, p)[1],
+                lagrangian_hessian(tr, threads=2, compiled=True)(w, p, 0.7, lam_g))
+    libraries = sorted(tmp_path.glob("*.so"))
+    assert len(libraries) == 2 * len(tr.blocks)  # a Jacobian and a Hessian per block type
+    for a, b in zip(compiled, reference):
+        a, b = a.sparse().toarray(), b.sparse().toarray()
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())
+    stamps = [lib.stat().st_mtime_ns for lib in libraries]
+    constraint_jacobian(tr, compiled=True)
+    assert sorted(tmp_path.glob("*.so")) == libraries
+    assert [lib.stat().st_mtime_ns for lib in libraries] == stamps
 
 
 def _dae_rhs(model):

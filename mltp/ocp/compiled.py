@@ -3,11 +3,14 @@
 The block Jacobians and Hessians (`mltp.ocp.derivatives`) are generated as C by casadi, compiled
 once with the system C compiler and loaded with `casadi.external`; evaluated over a 1,500-interval
 mesh they run about 4x faster than casadi's SX virtual machine. The shared object is cached under
-`$MLTP_CACHE` (default `~/.cache/mltp`) by the SHA-256 of the generated source, so the compile cost
-(a few seconds) is paid once per car and model. Without a C compiler the SX Function is returned.
+`$MLTP_CACHE` (default `~/.cache/mltp`) by the SHA-256 of the generated source, the flags and the
+host CPU, so the compile cost (seconds for the double-track, 1-2 minutes for the multibody's
+collocation-point Hessian) is paid once per car and model. Without a C compiler the SX Function is
+returned.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -17,7 +20,13 @@ from pathlib import Path
 
 import casadi as ca
 
-COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
+#: -O2 for the host's instruction set (FMA, AVX): the multibody's collocation-point Hessian, mapped
+#: over the 6,057 points of the 1 m hill-climb mesh on 2 threads, took 822 ms per evaluation against
+#: 1,430 ms at -O1 (medians of 5, one run), for a compile of 90 s against 43 s; -O3 was no faster.
+HOST_FLAGS = ("-O2", "-march=native")
+#: for a compiler that cannot name the host's CPU (the probe below fails)
+PORTABLE_FLAGS = ("-O1",)
+LINK_FLAGS = ("-fPIC", "-shared")
 
 
 def cache_dir() -> Path:
@@ -26,6 +35,17 @@ def cache_dir() -> Path:
 
 def compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+
+
+@functools.lru_cache(maxsize=None)
+def compile_flags(cc: str) -> tuple[tuple[str, ...], str]:
+    """The optimisation flags for `cc` and the host signature they depend on: `-march=native` code may
+    not run on another CPU that shares the cache (a Dask cluster's common home directory), so the
+    target options gcc resolves for this host go into the cache key."""
+    probe = subprocess.run([cc, "-march=native", "-Q", "--help=target"], capture_output=True, text=True)
+    if probe.returncode != 0:
+        return PORTABLE_FLAGS, ""
+    return HOST_FLAGS, probe.stdout
 
 
 def compile_function(fn: ca.Function) -> ca.Function:
@@ -40,11 +60,13 @@ def compile_function(fn: ca.Function) -> ca.Function:
         gen.add(fn)
         gen.generate(tmp + os.sep)
         source = Path(tmp, f"{fn.name()}.c")
-        digest = hashlib.sha256(source.read_bytes() + " ".join(COMPILE_FLAGS).encode()).hexdigest()[:24]
+        flags, host = compile_flags(cc)
+        key = source.read_bytes() + " ".join(flags + LINK_FLAGS).encode() + host.encode()
+        digest = hashlib.sha256(key).hexdigest()[:24]
         library = folder / f"{fn.name()}_{digest}.so"
         if not library.exists():
             partial = Path(tmp, library.name)
-            subprocess.run([cc, *COMPILE_FLAGS, str(source), "-o", str(partial), "-lm"], check=True,
+            subprocess.run([cc, *flags, *LINK_FLAGS, str(source), "-o", str(partial), "-lm"], check=True,
                            capture_output=True)
             os.replace(partial, library)  # atomic: a concurrent process sees all or nothing
     return ca.external(fn.name(), str(library))

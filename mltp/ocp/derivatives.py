@@ -19,7 +19,7 @@ import casadi as ca
 import numpy as np
 
 from mltp.ocp.compiled import compile_function
-from mltp.ocp.transcription import Transcription
+from mltp.ocp.transcription import Transcription, map_over_mesh
 
 
 def _block_derivative(F: ca.Function, n_data: int, kind: str):
@@ -67,7 +67,7 @@ def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: i
         args = [_gather(w, vidx), *data, ca.repmat(p, 1, n_blocks)]
         if kind == "hess":
             args.append(_gather(lam_g, lidx))
-        mapped = fn.map(n_blocks, "thread", threads) if threads > 1 else fn.map(n_blocks)
+        mapped = map_over_mesh(fn, n_blocks, threads)
         contributions.append(ca.vec(mapped(*args)))
         rows.append((lidx if kind == "jac" else vidx)[r, :].ravel(order="F"))
         cols.append(vidx[c, :].ravel(order="F"))

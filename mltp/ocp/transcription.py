@@ -209,7 +209,11 @@ def collocation_roads(frames: TrackFrames, col: Collocation, mode: str) -> np.nd
 
 
 def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, start: StartSettings,
-               objective: ObjectiveSettings, car_half_width: float, h_scale: float) -> Transcription:
+               objective: ObjectiveSettings, car_half_width: float, h_scale: float,
+               threads: int = 1) -> Transcription:
+    """The NLP of the lap on `frames` (paper section 4; DESIGN.md section 4): residuals `g` of every
+    interval and node, mapped over the mesh on `threads` threads of casadi's virtual machine (a
+    residual evaluation of the multibody at 1 m took 277 ms on one thread)."""
     col = collocation(mesh.scheme, mesh.degree)
     nx, nz, nu, N, d = model.nx, model.nz, model.nu, frames.n_intervals, col.degree
     dc = d - 1 if col.ends_at_one else d
@@ -238,12 +242,12 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
 
     F = _interval_function(model, col, h_scale)
     int_data = [ca.DM(roads_c), ca.DM(x_ref[:-1].T), ca.DM(x_ref[1:].T)]
-    res_int = F.map(N)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], ca.reshape(Zc, nz, d * N), U, H,
+    res_int = map_over_mesh(F, N, threads)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], ca.reshape(Zc, nz, d * N), U, H,
                        *int_data, ca.repmat(p, 1, N))
     G = _node_function(model)
     nd_data = [ca.DM(roads_n), ca.DM(frame_mat), ca.DM(x_ref.T)]
     U_node = ca.horzcat(U, U[:, -1])
-    res_node = G.map(N + 1)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
+    res_node = map_over_mesh(G, N + 1, threads)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
     blocks, linear_jac = _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N)
 
     g_parts = [ca.vec(res_int), ca.vec(res_node)]
@@ -289,6 +293,11 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     q = _rate_penalty_hessian(slices, objective, nu, N, frames.closed)
     return Transcription(model, frames, col, nlp, lbw, ubw, np.concatenate(lbg), np.concatenate(ubg),
                          h_scale, x_ref, slices, blocks, q, linear_jac)
+
+
+def map_over_mesh(fn: ca.Function, n: int, threads: int) -> ca.Function:
+    """`fn` evaluated n times, on `threads` threads when more than one."""
+    return fn.map(n, "thread", threads) if threads > 1 else fn.map(n)
 
 
 def _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N):
