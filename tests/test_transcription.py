@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 from conftest import ROOT
 from mltp.config import load_track
 from mltp.ocp.collocation import collocation
-from mltp.ocp.compiled import compiler
+from mltp.ocp.compiled import PORTABLE_FLAGS, compile_flags, compiler
 from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
 from mltp.ocp.transcription import road_vectors, transcribe
@@ -76,6 +76,11 @@ def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, 
     constraint_jacobian(tr, compiled=True)
     assert sorted(tmp_path.glob("*.so")) == libraries
     assert [lib.stat().st_mtime_ns for lib in libraries] == stamps
+
+
+def test_a_compiler_that_cannot_probe_the_host_gets_portable_flags():
+    """`-march=native` only where the compiler resolves it for this host (`false` fails any probe)."""
+    assert compile_flags("false") == (PORTABLE_FLAGS, "")
 
 
 def _dae_rhs(model):

@@ -242,8 +242,8 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
 
     F = _interval_function(model, col, h_scale)
     int_data = [ca.DM(roads_c), ca.DM(x_ref[:-1].T), ca.DM(x_ref[1:].T)]
-    res_int = map_over_mesh(F, N, threads)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], ca.reshape(Zc, nz, d * N), U, H,
-                       *int_data, ca.repmat(p, 1, N))
+    res_int = map_over_mesh(F, N, threads)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:],
+                                           ca.reshape(Zc, nz, d * N), U, H, *int_data, ca.repmat(p, 1, N))
     G = _node_function(model)
     nd_data = [ca.DM(roads_n), ca.DM(frame_mat), ca.DM(x_ref.T)]
     U_node = ca.horzcat(U, U[:, -1])
