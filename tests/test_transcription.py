@@ -78,6 +78,20 @@ def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, 
     assert [lib.stat().st_mtime_ns for lib in libraries] == stamps
 
 
+def test_residuals_mapped_on_threads_equal_the_serial_map(car):
+    """`transcribe(..., threads=2)` (the pipeline passes the solver's threads) gives the serial residuals."""
+    tr, w0 = _small_problem(car, "short", "radau")
+    ribbon = load_track(ROOT / "tracks" / "short.yaml")
+    frames = ribbon.frames(np.linspace(0.0, 150.0, 31))
+    threaded = transcribe(tr.model, frames, MeshSettings(nodes=30, scheme="radau"), StartSettings(speed=12.0),
+                          ObjectiveSettings(0.1, 0.2), car.half_width, ribbon.length / 30 / 12.0, threads=2)
+    p = tr.model.param_values
+    values = [np.asarray(ca.Function("g", [t.nlp["x"], t.nlp["p"]], [t.nlp["g"]])(w0, p)).ravel()
+              for t in (tr, threaded)]
+    assert np.abs(values[0]).max() > 1e-3  # non-trivial at the cold guess
+    np.testing.assert_array_equal(values[1], values[0])
+
+
 def test_a_compiler_that_cannot_probe_the_host_gets_portable_flags():
     """`-march=native` only where the compiler resolves it for this host (`false` fails any probe)."""
     assert compile_flags("false") == (PORTABLE_FLAGS, "")
