@@ -5,8 +5,9 @@ Prints one line per solve:
 BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
 (`start=warm` includes the double-track solve, the mapping and the multibody's mesh ladder, listed as
 nodes:iterations per coarse mesh; `start=cold` is the multibody alone, on the configured mesh only),
-with the final mesh's solve time `final_s` and the part of it in function/derivative evaluations
-`eval_s` (the rest is MUMPS and IPOPT).
+with the final mesh's solve time `final_s`, the part of it in function/derivative evaluations
+`eval_s`, and the part in the KKT solves `kkt_s` (MUMPS's factorizations and back-solves, from
+IPOPT's timing statistics of the final mesh's last try); the rest is IPOPT's own vector algebra.
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
 so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tracks hillclimb,panorama]
@@ -14,6 +15,7 @@ so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import tempfile
 import time
@@ -36,13 +38,24 @@ PANORAMA = ROOT.parent / "shared" / "data" / "tracks" / "tumrt-3d" / "mount_pano
 EVALUATIONS = ("f", "g", "grad_f", "jac_g", "hess_l")
 
 
-def _line(model, name, m, wall, start):
+#: IPOPT's timing statistics: the wall time of its linear-system solves (factorizations included)
+KKT_WALL = re.compile(r"StdAugSystemSolverMultiSolve\.*:.*wall:\s*([0-9.]+)\)")
+
+
+def kkt_seconds(log: Path) -> str:
+    """` kkt_s=T` from the timing statistics that end the IPOPT log `log` (the last solve written to
+    it: the final mesh), or "" when the log has none."""
+    found = KKT_WALL.findall(log.read_text(errors="replace")) if log.is_file() else []
+    return f" kkt_s={float(found[-1]):.1f}" if found else ""
+
+
+def _line(model, name, m, wall, start, kkt=""):
     a = m.attrs
     evals = sum(a.get(f"time_nlp_{k}_s", 0.0) for k in EVALUATIONS)
     print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
           f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
           f"start={start} lap_time_s={m.lap_time:.3f} final_s={a.get('stage_wall_s', float('nan')):.1f} "
-          f"eval_s={evals:.1f}{_ladder(a)}", flush=True)
+          f"eval_s={evals:.1f}{kkt}{_ladder(a)}", flush=True)
 
 
 def _progress(stage: str, info) -> None:
@@ -85,8 +98,11 @@ def main() -> int:
             if key not in tracks:
                 print(f"note: track {key} unavailable, skipped", file=sys.stderr)
                 continue
+            log = folder / f"{key}_ipopt.txt"  # each solve rewrites it: it ends with the last one's statistics
             cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
-                   "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0}}
+                   "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0},
+                   "solver": {"ipopt_options": {"output_file": str(log), "file_print_level": 3,
+                                                "print_timing_statistics": "yes"}}}
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))
             run = load_run(path)
@@ -95,7 +111,7 @@ def main() -> int:
                 result = solve_case(run, model="aba", progress=_progress)
                 wall = time.perf_counter() - t0
                 _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
-                _line("aba", run.ribbon.name, result.models["aba"], wall, "warm")
+                _line("aba", run.ribbon.name, result.models["aba"], wall, "warm", kkt_seconds(log))
                 if args.results is not None:
                     write_result(args.results / f"{key}_aba.h5", result)
                 failed |= not result.converged
@@ -112,7 +128,7 @@ def main() -> int:
                       f"{stage.tr.n_variables} constraints={stage.tr.n_constraints} iterations="
                       f"{stage.out.iterations} wall_s={wall:.1f} status={stage.out.status} start=cold "
                       f"lap_time_s={float(stage.traj.h.sum()):.3f} final_s={stage.out.wall_s:.1f} "
-                      f"eval_s={evals:.1f}", flush=True)
+                      f"eval_s={evals:.1f}{kkt_seconds(log)}", flush=True)
                 failed |= not stage.out.converged
     return 1 if failed else 0
 
