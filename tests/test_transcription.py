@@ -18,13 +18,13 @@ from mltp.ocp.warmstart import cold_trajectory
 from mltp.vehicle import double_track
 
 
-def _small_problem(car, track: str, scheme: str, N: int = 30):
+def _small_problem(car, track: str, scheme: str, N: int = 30, threads: int = 1):
     ribbon = load_track(ROOT / "tracks" / f"{track}.yaml")
     frames = ribbon.frames(np.linspace(0.0, ribbon.length if track == "skidpad" else 150.0, N + 1))
     model = double_track.build(car)
     mesh = MeshSettings(nodes=N, scheme=scheme)
     tr = transcribe(model, frames, mesh, StartSettings(speed=12.0), ObjectiveSettings(0.1, 0.2), car.half_width,
-                    ribbon.length / N / 12.0)
+                    ribbon.length / N / 12.0, threads)
     w0 = tr.pack(cold_trajectory(model, car, frames, collocation(scheme, 3), 12.0))
     return tr, w0
 
@@ -81,10 +81,7 @@ def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, 
 def test_residuals_mapped_on_threads_equal_the_serial_map(car):
     """`transcribe(..., threads=2)` (the pipeline passes the solver's threads) gives the serial residuals."""
     tr, w0 = _small_problem(car, "short", "radau")
-    ribbon = load_track(ROOT / "tracks" / "short.yaml")
-    frames = ribbon.frames(np.linspace(0.0, 150.0, 31))
-    threaded = transcribe(tr.model, frames, MeshSettings(nodes=30, scheme="radau"), StartSettings(speed=12.0),
-                          ObjectiveSettings(0.1, 0.2), car.half_width, ribbon.length / 30 / 12.0, threads=2)
+    threaded, _ = _small_problem(car, "short", "radau", threads=2)
     p = tr.model.param_values
     values = [np.asarray(ca.Function("g", [t.nlp["x"], t.nlp["p"]], [t.nlp["g"]])(w0, p)).ravel()
               for t in (tr, threaded)]
