@@ -322,7 +322,7 @@ class Solver(_Schema):
     multibody_coarse_spacing_m: float | None = _f(
         "the multibody model is solved first on meshes with half, a quarter, ... of the intervals, as long as "
         "their mean node spacing stays within this, each starting the next; null: on the configured mesh "
-        "only [m]", default=5.0, gt=0)
+        "only [m]", default=2.5, gt=0)
     threads: int = _f("threads for the mapped derivative evaluations [-]", default=2, ge=1, le=64)
     compile: bool = _f(
         "compile the per-interval derivatives with the C compiler (cached in ~/.cache/mltp)", default=True
