@@ -171,6 +171,20 @@ def test_ladder_nodes_halve_while_the_spacing_allows():
     assert ladder_nodes(70, 100.0, 5.0) == [70]  # 35 intervals: below the coarse minimum of 40
 
 
+def test_the_default_ladder_of_a_1_m_mesh_on_2_km_is_one_2_m_level():
+    """The default coarse spacing (2.5 m) gives the paper's density one level, 2 m, started from the
+    mapped double-track (see `multibody_start` for what the 4 m level cost); the schema's default is the
+    settings' default."""
+    from mltp.config.schemas import Solver
+    from mltp.ocp.settings import SolverSettings
+    from mltp.pipeline import ladder_nodes
+
+    default = SolverSettings().multibody_coarse_spacing
+    assert Solver().multibody_coarse_spacing_m == default
+    assert ladder_nodes(2000, 2000.0, default) == [1000, 2000]
+    assert ladder_nodes(1333, 2000.0, default) == [1333]  # 1.5 m: its half, 3 m, is coarser than 2.5 m
+
+
 @pytest.mark.slow
 def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(tmp_path):
     """The demo at N = 160 (its curvature placement, 1.8 m): a coarse spacing of 5 m (the former
