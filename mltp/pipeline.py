@@ -285,17 +285,20 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     """The multibody's start on `frames` from the double-track solution there, and facts about it.
 
     Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
-    NLP: at 1.0 m on Mount Panorama it did not converge in an hour (measured again after the changes
-    below: inf_pr 3e2 and 48.47 s after 50 iterations, drifting). So the mapping starts the coarsest
-    mesh of `ladder_nodes`, and each solution, resampled, starts the mesh with twice the intervals. A
-    coarse level that does not converge ends the ladder and the fine mesh starts from the mapping.
+    NLP: at 1.0 m on Mount Panorama it did not converge in an hour, and with today's rate weights and
+    MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
+    starts the coarsest mesh of `ladder_nodes`, and each solution, resampled, starts the mesh with
+    twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
+    starts from the mapping.
+
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
-    directly (`benchmarks/bench_aba.py`, two runs each, the same counts): on Panorama s = 2000-4000 m
-    49 iterations there and 39 at 1 m, 260 s in all, against 72 + 36 + 44 iterations and 324 s with
-    the former 5 m (levels 4 m and 2 m), the same 46.472 s; on the hill-climb 69 and 48 iterations,
-    359-369 s (50.127 s), against the 4 m level's 248, the 2 m level's 296 and 67 at 1 m, 22 minutes
-    (50.13 s). Before the rate-weight and MUMPS changes the mapping at 2.5 m had taken 204 iterations
-    into a slow local optimum of Panorama (steering sawing in the Esses, 47.49 s)."""
+    directly (`benchmarks/bench_aba.py`, two runs per track, the same iteration counts in both): on
+    Panorama s = 2000-4000 m 49 iterations there and 39 at 1 m, 259-260 s in all (46.472 s); on the
+    hill-climb 69 and 48 iterations, 359-369 s (50.127 s). With the former 5 m (levels 4 m and 2 m):
+    Panorama 72 + 36 + 44 iterations, 324 s, the same optimum (one run, the same day); the hill-climb
+    248 + 296 + 67, 22 minutes, 50.13 s (an earlier session). Before the rate-weight and MUMPS changes
+    the mapping at 2.5 m had taken 204 iterations into a slow local optimum of Panorama (steering
+    sawing in the Esses, 47.49 s)."""
     settings = run.settings
     col = collocation(settings.mesh.scheme, settings.mesh.degree)
     levels = ladder_nodes(frames.n_intervals, float(frames.s[-1] - frames.s[0]),

@@ -190,9 +190,8 @@ def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(tmp_
     """The demo at N = 160 (its curvature placement, 1.8 m): a coarse spacing of 5 m (the former
     default; the default 2.5 m opens none here) opens one coarse level, N = 80, whose solution
     (resampled) starts N = 160 instead of the mapped double-track. The result records the ladder, and
-    the fine mesh reaches the optimum of the direct start (ladder off)
-    in fewer iterations: measured 8.8218024 s both, 19 iterations after the coarse level's 260, against
-    55. Both meshes resolve the vertical dynamics (the sector-time test). On the unresolved uniform
+    the fine mesh reaches the optimum of the direct start (ladder off) in fewer iterations: measured
+    8.8218024 s both, 19 iterations after the coarse level's 260, against 55. Both meshes resolve the vertical dynamics (the sector-time test). On the unresolved uniform
     N = 40 to 80 (3.6-7.2 m) the ladder ended in another local optimum once the MUMPS ordering changed
     (9.2085 against the direct 9.1887 s, measured): the ladder's level on the 2 km sectors at 1 m is
     2 m."""
