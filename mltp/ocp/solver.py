@@ -13,6 +13,7 @@ import numpy as np
 
 from mltp import interrupt
 from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
+from mltp.ocp.linear_solver_runtime import tune_process
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.transcription import Transcription
 
@@ -142,6 +143,7 @@ class Solver:
 
     def _instance(self, warm: bool):
         if warm not in self._instances:
+            tune_process()
             pb, st = self.problem, self.settings
             if self._jac_g is None:
                 self._jac_g = constraint_jacobian(pb, st.threads, st.compile)
