@@ -21,7 +21,7 @@ hess_lag = ca.Function("nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(l
 problem = SimpleNamespace(nlp={"x": x, "p": p, "f": f, "g": g}, lbw=-np.inf * np.ones(2), ubw=np.inf * np.ones(2),
                           lbg=np.ones(1), ubg=np.ones(1))
 assert Solver(problem, SolverSettings(), jac_g=jac_g, hess_lag=hess_lag).solve(np.zeros(2), np.zeros(0)).converged
-np._core.multiarray._set_madvise_hugepage(False)  # count 4 KiB pages
+getattr(np, "_core", getattr(np, "core", None)).multiarray._set_madvise_hugepage(False)  # count 4 KiB pages
 a = np.ones(25_000_000)  # 200 MB, written
 del a
 before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt

@@ -1,15 +1,15 @@
 """A process setting that makes IPOPT's KKT solves (MUMPS) faster, applied before the first solve.
 
 glibc's malloc keeps the memory it frees (`mallopt(M_MMAP_MAX, 0)` and a trim threshold of 2 GiB).
-MUMPS allocates its factor and work arrays anew at every factorization; above glibc's mmap
-threshold they were mapped fresh each time and the kernel zeroed every page again: on the
-multibody at 1 m on Mount Panorama two thirds of the CPU time of the KKT solves was system time.
-Measured there (10 IPOPT iterations from the 2 m level's solution, 2 cores, three runs each,
-medians): KKT wall 17.6 s before, 14.2 s with this; the peak memory stayed at 1.7 GB. The
-arithmetic is unchanged. The whole `benchmarks/bench_aba.py --tracks panorama` varied more than
-that on this machine the same hour (216, 238 and 266 s before, 253 and 213 s with it). (casadi's OpenBLAS on one thread as well gave 12.5 s, but it changes
-the sums inside MUMPS, and the closed skidpad lap of the multibody then ended in another local
-optimum, not the steady one.)
+MUMPS allocates its factor and work arrays anew at every factorization; above glibc's mmap threshold
+they were mapped fresh each time and the kernel zeroed every page again: on the multibody at 1 m on
+Mount Panorama two thirds of the CPU time of the KKT solves was system time. Measured there (10
+IPOPT iterations from the 2 m level's solution, 2 cores, three runs each, medians): KKT wall 17.6 s
+before, 14.2 s with this; the peak memory stayed at 1.7 GB. The arithmetic is unchanged. The whole
+`benchmarks/bench_aba.py --tracks panorama` varied more than that on this machine the same hour
+(216, 238 and 266 s before, 253 and 213 s with it). (casadi's OpenBLAS on one thread as well gave
+12.5 s, but it changes the sums inside MUMPS, and the closed skidpad lap of the multibody then ended
+in another local optimum, not the steady one.)
 
 A user's own `MALLOC_MMAP_MAX_` is left as it is, and another C library than glibc gets nothing.
 """
