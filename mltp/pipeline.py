@@ -1,10 +1,14 @@
 """Solve one case: mesh -> double-track -> (multibody warm-started from it) -> result.
 
-The double-track NLP is solved on the configured track-frame mesh from the quasi-steady guess.
-With `solver.continuation: true` a mesh with a quarter of the nodes is solved first and its
-solution, resampled in arc length, starts the fine mesh (primal only). Measured on the shipped
-short sector this needed more fine-mesh iterations than the cold start (387 vs 51), so it is off by
-default. `--warm-start FILE.h5` resamples an earlier solution instead.
+The double-track NLP is solved on the configured track-frame mesh. With `solver.continuation`
+(the default; meshes of COARSE_FACTOR * COARSE_MIN_INTERVALS intervals or more) a mesh with a
+quarter of the intervals is solved first from the quasi-steady guess, and its solution, resampled
+in arc length, starts the fine mesh as a primal warm start (`_stage`). Measured (one run each, the
+same lap times to 1e-7 relative): Mount Panorama s = 2000-4000 m at 1 m, 91 coarse + 30 fine
+iterations, 35-38 s, against 64 iterations, 42 s cold; the hill-climb at 1.5 m, 51 + 30, 15 s
+against 61, 27 s; the short sector at 1.5 m, 32 + 40, 3.0 s against 87, 4.1 s. The fine mesh with
+the cold options instead took 56, 40 and 49 iterations. Otherwise the quasi-steady guess starts
+the configured mesh. `--warm-start FILE.h5` resamples an earlier solution instead.
 
 `--model aba` solves the double-track first, maps its solution node by node onto the multibody
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
@@ -112,6 +116,7 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
     col = collocation(settings.mesh.scheme, settings.mesh.degree)
     info = {"coarse_iterations": 0, "coarse_nodes": 0}
     v0 = settings.start.speed
+    primal_warm = False
     if warm is not None:
         traj, s_old, col_old = warm
         guess = resample(traj, s_old, col_old, frames.s, col)
@@ -125,9 +130,10 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
         info.update(coarse_iterations=coarse.out.iterations, coarse_nodes=n_coarse + 1,
                     coarse_status=coarse.out.status)
         guess = resample(coarse.traj, coarse_frames.s, col, frames.s, col)
+        primal_warm = True
     else:
         guess = cold_trajectory(model, car, frames, col, v0)
-    return _stage(model, car, frames, settings, guess, p, model.name, progress), info
+    return _stage(model, car, frames, settings, guess, p, model.name, progress, primal_warm=primal_warm), info
 
 
 def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dict[str, Channel]:

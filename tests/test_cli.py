@@ -80,6 +80,25 @@ def test_warm_start_from_file_converges_fast(demo60, tmp_path):
         assert abs(f["dt"].attrs["lap_time_s"] - g["dt"].attrs["lap_time_s"]) < 1e-5
 
 
+def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum_faster(tmp_path):
+    """The demo as shipped (1.5 m, 194 intervals): with continuation (the default) its 48-interval
+    mesh is solved first and starts the fine mesh (primal warm start); the fine mesh reaches the
+    optimum of the cold start in fewer iterations (measured 8.853520 s both, 40 fine iterations after
+    the coarse mesh's 32, against 87)."""
+    paths = {}
+    for flag in ("true", "false"):
+        paths[flag] = tmp_path / f"continuation_{flag}.h5"
+        result = invoke("solve", DEMO, "--out", paths[flag], "--quiet", "--set", f"solver.continuation={flag}")
+        assert result.exit_code == 0, result.output
+    with h5py.File(paths["true"]) as f, h5py.File(paths["false"]) as g:
+        ladder, cold = f["dt"].attrs, g["dt"].attrs
+        assert ladder["coarse_nodes"] == 49 and ladder["coarse_status"] == "converged"
+        assert cold["coarse_nodes"] == 0 and ladder["nodes"] == cold["nodes"] == 195
+        assert "first_try_status" not in ladder
+        assert ladder["lap_time_s"] == pytest.approx(cold["lap_time_s"], rel=1e-6)
+        assert ladder["iterations"] < cold["iterations"]
+
+
 @pytest.mark.parametrize("override, key", [
     ("car.brakes.balance=1.4", "car.brakes.balance"),
     ("car.chassis.mass_kg=-3", "car.chassis.mass_kg"),

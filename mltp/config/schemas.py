@@ -317,7 +317,8 @@ class Solver(_Schema):
     acceptable_tol: float = _f("IPOPT acceptable tolerance [-]", default=1e-4, gt=0)
     max_wall_time_s: float = _f("wall-time limit of one solve [s]", default=3600.0, gt=0)
     continuation: bool = _f(
-        "solve a coarse mesh first and warm-start the fine one (measured slower so far) [-]", default=False
+        "solve a mesh with a quarter of the intervals first and start the fine one from it (primal warm start), "
+        "on meshes of 160 intervals or more [-]", default=True
     )
     multibody_coarse_spacing_m: float | None = _f(
         "the multibody model is solved first on meshes with half, a quarter, ... of the intervals, as long as "

@@ -51,7 +51,7 @@ class SolverSettings:
     max_wall_time: float = 3600.0  # [s]
     threads: int = 2  # threads for the mapped function evaluations (IPOPT itself is serial)
     compile: bool = True  # compile the block derivatives with the C compiler (cached on disk)
-    continuation: bool = False  # solve a coarse mesh first and warm-start the fine one (off: see pipeline)
+    continuation: bool = True  # solve a coarse mesh first and warm-start the fine one (see pipeline)
     multibody_coarse_spacing: float | None = 2.5  # [m] the multibody's mesh ladder starts this coarse; None: off
     extra_options: dict = field(default_factory=dict)  # passed to IPOPT as given ("ipopt." prefix added)
 

@@ -89,7 +89,21 @@ class _ProgressCallback(ca.Callback):
         return [0]
 
 
-def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
+#: IPOPT's starts: "cold" (barrier 0.1, the start pushed 1e-2 into its bounds, least-squares duals),
+#: "warm" (the given primal and dual point, barrier 1e-4) and "primal" (the warm options with zero
+#: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`)
+STARTS = ("cold", "warm", "primal")
+
+#: A primal start that falls into IPOPT's restoration phase has left its neighbourhood: on the closed
+#: skidpad lap of the multibody at N = 40 the mapped double-track did so at iteration 5 and spent 210
+#: iterations there, 380 in all, and ended in either the steady optimum (4.7030 s) or a non-steady
+#: one (4.7134 s) depending on the rounding inside MUMPS's BLAS; stopped after this many, the cold
+#: retry (`mltp.pipeline._solve_or_retry_cold`) converges to the steady one, 23 iterations in all.
+PRIMAL_MAX_RESTO_ITER = 10
+
+
+def ipopt_options(settings: SolverSettings, start: str) -> dict:
+    """casadi's nlpsol options for IPOPT from the settings, for one of the `STARTS`."""
     opts = {
         "ipopt.linear_solver": settings.linear_solver,
         "ipopt.hessian_approximation": "exact",
@@ -112,7 +126,7 @@ def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
         # in test_sensitivity ended Infeasible_Problem_Detected.
         opts["ipopt.mumps_pivot_order"] = 6
         opts["ipopt.mumps_pivtol"] = 1e-3
-    if warm:
+    if start != "cold":
         opts.update({
             "ipopt.warm_start_init_point": "yes",
             "ipopt.mu_init": 1e-4,
@@ -120,6 +134,8 @@ def ipopt_options(settings: SolverSettings, warm: bool) -> dict:
             "ipopt.warm_start_slack_bound_push": 1e-6,
             "ipopt.warm_start_mult_bound_push": 1e-6,
         })
+    if start == "primal":
+        opts["ipopt.max_resto_iter"] = PRIMAL_MAX_RESTO_ITER
     opts.update({f"ipopt.{k}": v for k, v in settings.extra_options.items()})
     return opts
 
@@ -129,8 +145,8 @@ class Solver:
 
     `problem` is a `Transcription` or any object with its `nlp`, `lbw`, `ubw`, `lbg`, `ubg` (read at
     every solve, so bounds may be changed in between); `jac_g` and `hess_lag` are the exact
-    derivative Functions nlpsol takes (default: the transcription's block-assembled ones). The cold
-    and the warm-start IPOPT options need two nlpsol instances; each is built on first use and kept.
+    derivative Functions nlpsol takes (default: the transcription's block-assembled ones). Each of the
+    `STARTS` needs its own nlpsol instance; each is built on first use and kept.
     """
 
     def __init__(self, problem, settings: SolverSettings, *, jac_g: ca.Function | None = None,
@@ -139,23 +155,23 @@ class Solver:
         self.settings = settings
         self._jac_g = jac_g
         self._hess_lag = hess_lag
-        self._instances: dict[bool, tuple] = {}
+        self._instances: dict[str, tuple] = {}
 
-    def _instance(self, warm: bool):
-        if warm not in self._instances:
+    def _instance(self, start: str):
+        if start not in self._instances:
             tune_process()
             pb, st = self.problem, self.settings
             if self._jac_g is None:
                 self._jac_g = constraint_jacobian(pb, st.threads, st.compile)
             if self._hess_lag is None:
                 self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
-            opts = ipopt_options(st, warm)
+            opts = ipopt_options(st, start)
             opts["jac_g"], opts["hess_lag"] = self._jac_g, self._hess_lag
             forward = _Forward()
             callback = _ProgressCallback(len(pb.lbw), len(pb.lbg), pb.nlp["p"].numel(), pb.lbg, pb.ubg, forward)
             opts["iteration_callback"] = callback
-            self._instances[warm] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
-        return self._instances[warm]
+            self._instances[start] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
+        return self._instances[start]
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
               lam_g0: np.ndarray | None = None, primal_warm: bool = False,
@@ -167,16 +183,17 @@ class Solver:
         double-track), IPOPT then keeps the start instead of pushing it 1e-2 into the bounds and
         re-estimating the duals by least squares, whose large, wrong values needed Hessian
         regularisation of 1e3-1e4 and drove the barrier parameter up to 1e2 (measured on Mount
-        Panorama at 5 m: 76 iterations instead of 497)."""
+        Panorama at 5 m: 76 iterations instead of 497). Such a start stops after PRIMAL_MAX_RESTO_ITER
+        successive restoration iterations, for the caller to retry cold."""
         pb = self.problem
-        if primal_warm and lam_g0 is None:
+        start = "warm" if lam_g0 is not None else "primal" if primal_warm else "cold"
+        if start == "primal":
             lam_g0 = np.zeros(len(pb.lbg))
-        warm = lam_g0 is not None
-        solver, callback, forward = self._instance(warm)
+        solver, callback, forward = self._instance(start)
         callback.restart(pb.lbg, pb.ubg)
         forward.target = progress
         args = {"x0": w0, "p": p, "lbx": pb.lbw, "ubx": pb.ubw, "lbg": pb.lbg, "ubg": pb.ubg}
-        if warm:
+        if start != "cold":
             args["lam_g0"] = lam_g0
             args["lam_x0"] = lam_w0 if lam_w0 is not None else np.zeros(len(pb.lbw))
         t0 = time.perf_counter()
