@@ -87,9 +87,9 @@ def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progr
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
     into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
-    left the mapped double-track within 10 iterations (infeasibility 1 to 470) and ended
-    Infeasible_Problem_Detected after 377, the cold ones converged in 13. The iterations reported are
-    both tries' (`first_try` keeps the failed one's status and count)."""
+    left the mapped double-track within 5 iterations (infeasibility 1 to 550) and were stopped in the
+    restoration phase (`mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) after 16; the cold ones converged in
+    12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count)."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
     solver = Solver(tr, settings.solver)

@@ -217,8 +217,11 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
     """A closed lap of the multibody: every state's offset from the track frame repeats, so the car
     ends where it started with its heading turned by one full turn (anticlockwise: +2 pi), and the
     optimum on a circle is the steady state (constant speed), near the double-track's lap time.
-    (Here the warm-start options fail from the mapped double-track, Infeasible_Problem_Detected after
-    377 iterations, and the cold retry of `_stage` converges in 13, measured: 4.703 against 4.728 s.)"""
+    (Here the primal warm start from the mapped double-track falls into IPOPT's restoration phase
+    and is stopped there (`PRIMAL_MAX_RESTO_ITER`) after 16 iterations; the cold retry of `_stage`
+    converges in 12, measured: 4.70295 against the double-track's 4.72818 s. Without the stop it
+    spent 380 iterations, and ended in the steady or a non-steady optimum, 4.7134 s, depending on
+    the rounding inside MUMPS's BLAS.)"""
     import yaml
 
     config = tmp_path / "skidpad.yaml"
@@ -230,7 +233,7 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
     assert result.exit_code == 0, result.output
     with h5py.File(out) as f:
         dt, aba = f["dt"], f["aba"]
-        assert aba.attrs["status"] == "converged"
+        assert aba.attrs["status"] == "converged" and aba.attrs["iterations"] < 100
         names = [n.decode() if isinstance(n, bytes) else n for n in aba["states"].attrs["names"]]
         x = aba["states"][()]
         turn = np.where(np.array(names) == "yaw_gb", 2 * np.pi, 0.0)
