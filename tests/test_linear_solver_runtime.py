@@ -1,4 +1,5 @@
-"""The malloc setting of `mltp.ocp.linear_solver_runtime`, applied by the first solve of a process."""
+"""The process settings of `mltp.ocp.linear_solver_runtime` (malloc keeps freed memory, casadi's
+OpenBLAS on one thread), applied by the first solve of a process."""
 import os
 import subprocess
 import sys
@@ -9,7 +10,7 @@ SOLVE_THEN_ALLOCATE = """
 import resource
 import casadi as ca, numpy as np
 from types import SimpleNamespace
-from mltp.ocp.linear_solver_runtime import tune_process
+from mltp.ocp.linear_solver_runtime import casadi_openblas, tune_process
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.solver import Solver
 x, p = ca.SX.sym("x", 2), ca.SX.sym("p", 0)
@@ -26,18 +27,20 @@ a = np.ones(25_000_000)  # 200 MB, written
 del a
 before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
 b = np.ones(25_000_000)
-print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before, tune_process())
+blas = casadi_openblas()
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before, tune_process()["malloc_keeps_memory"],
+      blas.openblas_get_num_threads() if blas is not None else None)
 """
 
 
-def _run(env_extra: dict) -> tuple[int, str]:
-    env = {k: v for k, v in os.environ.items() if k != "MALLOC_MMAP_MAX_"}
+def _run(env_extra: dict) -> tuple[int, str, str]:
+    env = {k: v for k, v in os.environ.items() if k not in ("MALLOC_MMAP_MAX_", "OPENBLAS_NUM_THREADS")}
     env.update(env_extra)
     done = subprocess.run([sys.executable, "-c", SOLVE_THEN_ALLOCATE], env=env, capture_output=True, text=True,
                           timeout=120)
     assert done.returncode == 0, done.stderr
-    faults, applied = done.stdout.split()
-    return int(faults), applied
+    faults, applied, threads = done.stdout.split()
+    return int(faults), applied, threads
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
@@ -45,7 +48,18 @@ def test_after_the_first_solve_a_freed_large_array_is_reused_without_new_page_fa
     """After a solve, 200 MB freed and allocated again come back from the heap (no page is faulted
     in anew, where a fresh mapping faults all 48,828 pages); a user's own MALLOC_MMAP_MAX_ is kept,
     and then the second allocation faults its pages in again."""
-    faults, applied = _run({})
+    faults, applied, _ = _run({})
     assert applied == "True" and faults < 1_000
-    faults, applied = _run({"MALLOC_MMAP_MAX_": "65536"})
+    faults, applied, _ = _run({"MALLOC_MMAP_MAX_": "65536"})
     assert applied == "False" and faults > 40_000
+
+
+def test_after_the_first_solve_casadis_openblas_runs_on_one_thread_unless_the_user_said_otherwise():
+    """casadi's own OpenBLAS (MUMPS's BLAS) starts with a thread per core; after a solve it has one,
+    and a user's OPENBLAS_NUM_THREADS is kept."""
+    _, _, threads = _run({})
+    if threads == "None":
+        pytest.skip("this casadi has no OpenBLAS of its own")
+    assert threads == "1"
+    _, _, threads = _run({"OPENBLAS_NUM_THREADS": "2"})
+    assert threads == "2"
