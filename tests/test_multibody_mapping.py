@@ -113,3 +113,21 @@ def test_balanced_mapping_is_in_quasi_static_equilibrium():
     assert np.abs(np.asarray(x_dot)[list(STATIC_ROWS)]).max() < 1e-4
     z = traj.x[:, I_Z:I_Z + 4]
     assert np.all(z[:, 1] > z[:, 0] + 0.002) and np.all(z[:, 3] > z[:, 2] + 0.002)  # 0.8 g: 3 mm front
+
+
+def test_a_point_whose_balance_fails_is_solved_from_the_point_before_or_keeps_its_equilibrium():
+    """`_balance_points` on y^2 = c per point, all started at y = 10: c = 4 converges to 2; c = -1 has
+    no root and keeps the point before's 2; c = 9 at a start the map's Newton cannot leave (y = 0,
+    a zero derivative) converges when started again from the point before (3)."""
+    import casadi as ca
+
+    from mltp.ocp.model_mapping import _balance_points
+
+    y, c = ca.SX.sym("y"), ca.SX.sym("c")
+    opts = {"abstol": 1e-12, "max_iter": 40, "error_on_fail": False, "show_eval_warnings": False}
+    solver = ca.rootfinder("toy", "newton", {"x": y, "p": c, "g": y**2 - c}, opts)
+    residual = ca.Function("toy_residual", [y, c], [y**2 - c])
+    Y0 = np.array([[10.0], [10.0], [0.0], [10.0]])
+    par = np.array([[4.0], [-1.0], [9.0], [16.0]])
+    Y = _balance_points(solver, residual, Y0, par, y_start=np.array([1.0]))
+    assert np.allclose(Y.ravel(), [2.0, 2.0, 3.0, 4.0], atol=1e-9)
