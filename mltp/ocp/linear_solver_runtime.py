@@ -5,8 +5,7 @@
   mmap threshold they were mapped fresh each time and the kernel zeroed every page again: on the
   multibody at 1 m on Mount Panorama two thirds of the CPU time of the KKT solves was system time.
 - casadi's own OpenBLAS (which MUMPS calls; numpy has its own) runs on one thread. The fronts of
-  the collocation KKT matrices are a few hundred rows, too small for a second thread to pay, and
-  its spinning thread competed with casadi's second evaluation thread.
+  the collocation KKT matrices are a few hundred rows, too small for a second thread to pay.
 
 Measured on that problem (10 IPOPT iterations from the 2 m level's solution, 2 cores, three runs
 each, medians): KKT wall 17.6 s unchanged, 14.2 s with the malloc setting, 12.5 s with both; the

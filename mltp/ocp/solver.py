@@ -98,7 +98,8 @@ STARTS = ("cold", "warm", "primal")
 #: skidpad lap of the multibody at N = 40 the mapped double-track did so at iteration 5 and spent 210
 #: iterations there, 380 in all, and ended in either the steady optimum (4.7030 s) or a non-steady
 #: one (4.7134 s) depending on the rounding inside MUMPS's BLAS; stopped after this many, the cold
-#: retry (`mltp.pipeline._solve_or_retry_cold`) converges to the steady one, 23 iterations in all.
+#: retry (`mltp.pipeline._solve_or_retry_cold`) converges to the steady one, 28 iterations in all
+#: (16 + 12), with one BLAS thread and with two.
 PRIMAL_MAX_RESTO_ITER = 10
 
 
