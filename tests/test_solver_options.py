@@ -4,6 +4,7 @@ from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
+import pytest
 
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.solver import Solver, ipopt_options
@@ -20,6 +21,8 @@ def test_mumps_gets_the_qamd_ordering_and_a_raised_pivot_tolerance_that_a_config
     assert "ipopt.max_resto_iter" not in spral
     primal = ipopt_options(SolverSettings(), "primal")
     assert primal["ipopt.warm_start_init_point"] == "yes" and primal["ipopt.max_resto_iter"] == 10
+    with pytest.raises(ValueError, match="start"):
+        ipopt_options(SolverSettings(), "hot")
     own = ipopt_options(SolverSettings(extra_options={"mumps_pivot_order": 5, "mumps_pivtol": 1e-6}), "cold")
     assert own["ipopt.mumps_pivot_order"] == 5 and own["ipopt.mumps_pivtol"] == 1e-6
 

@@ -105,6 +105,8 @@ PRIMAL_MAX_RESTO_ITER = 10
 
 def ipopt_options(settings: SolverSettings, start: str) -> dict:
     """casadi's nlpsol options for IPOPT from the settings, for one of the `STARTS`."""
+    if start not in STARTS:
+        raise ValueError(f"start: expected one of {STARTS}, got {start!r}")
     opts = {
         "ipopt.linear_solver": settings.linear_solver,
         "ipopt.hessian_approximation": "exact",
