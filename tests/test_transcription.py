@@ -56,19 +56,22 @@ def test_block_derivatives_equal_casadi_ad(car, scheme, track):
 
 @pytest.mark.skipif(compiler() is None, reason="no C compiler")
 def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, monkeypatch):
-    """The solver's default: block derivatives compiled (host-tuned flags, cached) and mapped on 2
-    threads give the SX virtual machine's numbers; a second build reuses the cached libraries."""
+    """The solver's default: residual blocks and their derivatives compiled (host-tuned flags, cached)
+    and mapped on 2 threads give the SX virtual machine's numbers (g: those of tr.nlp["g"], built
+    from the interval functions); a second build reuses the cached libraries."""
     monkeypatch.setenv("MLTP_CACHE", str(tmp_path))
     tr, w0 = _small_problem(car, "short", "radau")
     rng = np.random.default_rng(2)
     w = w0 + 0.05 * rng.standard_normal(w0.size)
     p = tr.model.param_values
     lam_g = rng.standard_normal(tr.n_constraints)
-    reference = (constraint_jacobian(tr)(w, p)[1], lagrangian_hessian(tr)(w, p, 0.7, lam_g))
-    compiled = (constraint_jacobian(tr, threads=2, compiled=True)(w, p)[1],
+    g = ca.Function("g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"]])
+    reference = (g(w, p), constraint_jacobian(tr)(w, p)[1], lagrangian_hessian(tr)(w, p, 0.7, lam_g))
+    compiled = (*constraint_jacobian(tr, threads=2, compiled=True)(w, p),
                 lagrangian_hessian(tr, threads=2, compiled=True)(w, p, 0.7, lam_g))
     libraries = sorted(tmp_path.glob("*.so"))
-    assert len(libraries) == 2 * len(tr.blocks)  # a Jacobian and a Hessian per block type
+    assert len(libraries) == 3 * len(tr.blocks)  # the residuals, a Jacobian and a Hessian per block type
+    assert np.abs(np.asarray(reference[0])).max() > 1e-3  # non-trivial at this point
     for a, b in zip(compiled, reference):
         a, b = a.sparse().toarray(), b.sparse().toarray()
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.abs(b).max())

@@ -48,8 +48,10 @@ def compile_flags(cc: str) -> tuple[tuple[str, ...], str]:
     return HOST_FLAGS, probe.stdout
 
 
-def compile_function(fn: ca.Function) -> ca.Function:
-    """`fn` as a compiled external Function (same inputs and outputs), or `fn` itself if no compiler."""
+def compile_function(fn: ca.Function, reverse: bool = False) -> ca.Function:
+    """`fn` as a compiled external Function (same inputs and outputs), or `fn` itself if no compiler.
+    With `reverse`, its first-order reverse derivative is compiled into the same library (casadi's
+    `adj1_` naming, which `casadi.external` finds), so that the external can be differentiated once."""
     cc = compiler()
     if cc is None:
         return fn
@@ -58,6 +60,8 @@ def compile_function(fn: ca.Function) -> ca.Function:
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         gen = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
         gen.add(fn)
+        if reverse:
+            gen.add(fn.reverse(1))
         gen.generate(tmp + os.sep)
         source = Path(tmp, f"{fn.name()}.c")
         flags, host = compile_flags(cc)

@@ -11,7 +11,10 @@ with v_b the block's variables (selected by P_b) and E_b its constraint rows. On
 Jacobian / Hessian per block type is generated and mapped over the mesh; a constant 0/1 matrix
 scatters the nonzeros into the global sparse pattern (upper triangle for H). The numbers equal
 casadi's automatic derivatives (tested) but build in a second for the paper-sized problem, because
-no colouring of the whole NLP is needed.
+no colouring of the whole NLP is needed. The residuals themselves are assembled the same way,
+g = a(w) + sum_b E_b r_b(v_b) with a the transcription's affine part, so that the blocks r_b can be
+compiled too: the virtual machine's g took 0.20 s per evaluation of Panorama's 1 m multibody, about
+a fifth of IPOPT's function time, and every Jacobian evaluation computes g as well.
 """
 from __future__ import annotations
 
@@ -56,6 +59,23 @@ def _assemble(n_rows: int, n_cols: int, contributions, rows, cols, keep_upper: b
     return ca.sparsity_cast(values, pattern)
 
 
+def constraint_residuals(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.MX:
+    """g(w, p) of `tr` (the same numbers as tr.nlp["g"]) from its affine part and its blocks, the
+    blocks compiled when `compiled`."""
+    w, p = tr.nlp["x"], tr.nlp["p"]
+    values, rows = [], []
+    for F, data, vidx, lidx in tr.blocks:
+        fn = compile_function(F, reverse=True) if compiled else F
+        n_var, n_blocks = F.n_in() - len(data) - 1, vidx.shape[1]
+        offsets = np.cumsum([0] + [F.numel_in(i) for i in range(n_var)]).tolist()
+        args = [*ca.vertsplit(_gather(w, vidx), offsets), *data, ca.repmat(p, 1, n_blocks)]
+        values.append(ca.vec(map_over_mesh(fn, n_blocks, threads)(*args)))
+        rows.append(lidx.ravel(order="F"))
+    rows = np.concatenate(rows)
+    scatter = ca.DM(ca.Sparsity.triplet(tr.n_constraints, len(rows), rows.tolist(), list(range(len(rows)))), 1.0)
+    return tr.affine_residuals + ca.mtimes(scatter, ca.vertcat(*values))
+
+
 def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: int, compiled: bool):
     w, p = tr.nlp["x"], tr.nlp["p"]
     contributions, rows, cols = [], [], []
@@ -74,15 +94,19 @@ def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: i
     return contributions, rows, cols
 
 
-def constraint_jacobian(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.Function:
-    """The `jac_g` Function for nlpsol: (x, p) -> (g, jac_g_x)."""
+def constraint_jacobian(tr: Transcription, threads: int = 1, compiled: bool = False,
+                        g: ca.MX | None = None) -> ca.Function:
+    """The `jac_g` Function for nlpsol: (x, p) -> (g, jac_g_x), with g the given expression of
+    tr.nlp["x"] and tr.nlp["p"] (default: `constraint_residuals` with the same `compiled`)."""
+    if g is None:
+        g = constraint_residuals(tr, threads, compiled)
     contributions, rows, cols = _mapped_blocks(tr, "jac", None, threads, compiled)
     l_rows, l_cols, l_vals = tr.linear_jacobian
     contributions.append(ca.DM(l_vals))
     rows.append(l_rows)
     cols.append(l_cols)
     J = _assemble(tr.n_constraints, tr.n_variables, contributions, rows, cols, keep_upper=False)
-    return ca.Function("nlp_jac_g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"], J],
+    return ca.Function("nlp_jac_g", [tr.nlp["x"], tr.nlp["p"]], [g, J],
                        ["x", "p"], ["g", "jac_g_x"])
 
 

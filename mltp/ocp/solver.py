@@ -12,7 +12,7 @@ import casadi as ca
 import numpy as np
 
 from mltp import interrupt
-from mltp.ocp.derivatives import constraint_jacobian, lagrangian_hessian
+from mltp.ocp.derivatives import constraint_jacobian, constraint_residuals, lagrangian_hessian
 from mltp.ocp.linear_solver_runtime import tune_process
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.transcription import Transcription
@@ -148,7 +148,8 @@ class Solver:
 
     `problem` is a `Transcription` or any object with its `nlp`, `lbw`, `ubw`, `lbg`, `ubg` (read at
     every solve, so bounds may be changed in between); `jac_g` and `hess_lag` are the exact
-    derivative Functions nlpsol takes (default: the transcription's block-assembled ones). Each of the
+    derivative Functions nlpsol takes (default: the transcription's block-assembled ones, and then its
+    g is assembled from the same, compiled, blocks: `constraint_residuals`). Each of the
     `STARTS` needs its own nlpsol instance; each is built on first use and kept.
     """
 
@@ -158,6 +159,7 @@ class Solver:
         self.settings = settings
         self._jac_g = jac_g
         self._hess_lag = hess_lag
+        self._nlp = problem.nlp  # with a transcription's g assembled from its (compiled) blocks
         self._instances: dict[str, tuple] = {}
 
     def _instance(self, start: str):
@@ -165,7 +167,8 @@ class Solver:
             tune_process()
             pb, st = self.problem, self.settings
             if self._jac_g is None:
-                self._jac_g = constraint_jacobian(pb, st.threads, st.compile)
+                self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile))
+                self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"])
             if self._hess_lag is None:
                 self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
             opts = ipopt_options(st, start)
@@ -173,7 +176,7 @@ class Solver:
             forward = _Forward()
             callback = _ProgressCallback(len(pb.lbw), len(pb.lbg), pb.nlp["p"].numel(), pb.lbg, pb.ubg, forward)
             opts["iteration_callback"] = callback
-            self._instances[start] = (ca.nlpsol("mltp", "ipopt", pb.nlp, opts), callback, forward)
+            self._instances[start] = (ca.nlpsol("mltp", "ipopt", self._nlp, opts), callback, forward)
         return self._instances[start]
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,

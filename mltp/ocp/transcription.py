@@ -68,6 +68,7 @@ class Transcription:
     blocks: list  # [(Function, data inputs, variable index matrix, multiplier rows)] of the separable parts
     objective_hessian: tuple  # constant (quadratic cost): (rows, cols, values) of the full Hessian
     linear_jacobian: tuple  # constant Jacobian (rows, cols, values) of the linear constraints
+    affine_residuals: ca.MX  # g less the blocks' contributions: affine in w (see `mltp.ocp.derivatives`)
 
     @property
     def n_variables(self) -> int:
@@ -249,8 +250,11 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     U_node = ca.horzcat(U, U[:, -1])
     res_node = map_over_mesh(G, N + 1, threads)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
     blocks, linear_jac = _block_structure(slices, model, col, h_scale, roads_c, x_ref, G, nd_data, N)
+    linear = _linear_function(model, col, h_scale).map(N)
+    res_lin = linear(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], *int_data[1:])
 
     g_parts = [ca.vec(res_int), ca.vec(res_node)]
+    affine_parts = [ca.vec(res_lin), ca.MX.zeros(res_node.numel())]
     n_block_rows = res_int.numel() + res_node.numel()
     n_int = res_int.shape[0]
     lbg = [np.zeros(n_int * N)]
@@ -275,6 +279,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
                               for k in (N, 0))
             gap = ca.vertcat(gap, n_end - n_start)
         g_parts.append(gap)
+        affine_parts.append(gap)
         jac = ca.Function("periodic_jac", [w], [ca.jacobian(gap, w)])(np.zeros(start_i)).sparse()
         jac = jac.tocoo()
         linear_jac = tuple(np.concatenate([a, b]) for a, b in zip(linear_jac, (jac.row + n_block_rows, jac.col, jac.data)))
@@ -292,7 +297,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     nlp = {"x": w, "p": p, "f": cost, "g": ca.vertcat(*g_parts)}
     q = _rate_penalty_hessian(slices, objective, nu, N, frames.closed)
     return Transcription(model, frames, col, nlp, lbw, ubw, np.concatenate(lbg), np.concatenate(ubg),
-                         h_scale, x_ref, slices, blocks, q, linear_jac)
+                         h_scale, x_ref, slices, blocks, q, linear_jac, ca.vertcat(*affine_parts))
 
 
 def map_over_mesh(fn: ca.Function, n: int, threads: int) -> ca.Function:
