@@ -302,7 +302,11 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     Panorama s = 2000-4000 m 49 iterations there and 39 at 1 m, 259-260 s in all (46.472 s); on the
     hill-climb 69 and 48 iterations, 359-369 s (50.127 s). (Panorama later, with the double-track's
     continuation, one BLAS thread and the mapping of all points at once: 35 and 41 iterations,
-    189.5 s.) With the former 5 m (levels 4 m and 2 m):
+    189.5 s; with the residuals compiled too, 35 and 39, 154.5 s. The hill-climb then: 110 and 49,
+    494 s, its double-track 40 + 132 iterations: both models slide into the R12 hairpin (s = 1140-
+    1170 m), braking with 23 degrees of road-wheel steer still on the straight and the wheels at
+    35-80 % slip, and the mapped start's largest residual there is 3.9e3 against 3.2e2 on
+    Panorama.) With the former 5 m (levels 4 m and 2 m):
     Panorama 72 + 36 + 44 iterations, 324 s, the same optimum (one run, the same day); the hill-climb
     248 + 296 + 67, 22 minutes, 50.13 s (an earlier session). Before the rate-weight and MUMPS changes
     the mapping at 2.5 m had taken 204 iterations into a slow local optimum of Panorama (steering
