@@ -1,8 +1,9 @@
-"""Ahead-of-time compilation of the small per-block derivative Functions, with a disk cache.
+"""Ahead-of-time compilation of the small per-block Functions, with a disk cache.
 
-The block Jacobians and Hessians (`mltp.ocp.derivatives`) are generated as C by casadi, compiled
-once with the system C compiler and loaded with `casadi.external`; evaluated over a 1,500-interval
-mesh they run about 4x faster than casadi's SX virtual machine. The shared object is cached under
+The block residuals, Jacobians and Hessians (`mltp.ocp.derivatives`) are generated as C by casadi,
+compiled once with the system C compiler and loaded with `casadi.external`; evaluated over a
+1,500-interval mesh the derivatives run about 4x faster than casadi's SX virtual machine, the
+multibody's residuals over Panorama's 1 m mesh 6x (0.03 against 0.20 s). The shared object is cached under
 `$MLTP_CACHE` (default `~/.cache/mltp`) by the SHA-256 of the generated source, the flags and the
 host CPU, so the compile cost (seconds for the double-track, 1-2 minutes for the multibody's
 collocation-point Hessian) is paid once per car and model. Without a C compiler the SX Function is
