@@ -159,12 +159,12 @@ def _linear_function(model: VehicleModel, col: Collocation, h_scale: float) -> c
     return ca.Function("linear", [xt0, xtc, xt1, ref0, ref1], [ca.vertcat(*res)])
 
 
-def _interval_function(model: VehicleModel, col: Collocation, linear: ca.Function) -> ca.Function:
+def _interval_function(model: VehicleModel, col: Collocation, point: ca.Function,
+                       linear: ca.Function) -> ca.Function:
     """All residuals of interval k: the collocation equations (eq. 29) and DAE residuals at its points
-    (`linear`: the interval's `_linear_function`)."""
+    (`point`, `linear`: the model's `_point_function` and the interval's `_linear_function`)."""
     nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
     dc = d - 1 if col.ends_at_one else d
-    point = _point_function(model)
     xt0, xtc, xt1 = ca.SX.sym("x0", nx), ca.SX.sym("xc", nx, dc), ca.SX.sym("x1", nx)
     zt, ut, ht = ca.SX.sym("z", nz, d), ca.SX.sym("u", nu), ca.SX.sym("h")
     roads = ca.SX.sym("road", ROAD_SIZE, d)
@@ -242,7 +242,8 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     roads_n = road_vectors(frames).T
 
     linear = _linear_function(model, col, h_scale)
-    F = _interval_function(model, col, linear)
+    point = _point_function(model)
+    F = _interval_function(model, col, point, linear)
     int_data = [ca.DM(roads_c), ca.DM(x_ref[:-1].T), ca.DM(x_ref[1:].T)]
     res_int = map_over_mesh(F, N, threads)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:],
                                            ca.reshape(Zc, nz, d * N), U, H, *int_data, ca.repmat(p, 1, N))
@@ -250,7 +251,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     nd_data = [ca.DM(roads_n), ca.DM(frame_mat), ca.DM(x_ref.T)]
     U_node = ca.horzcat(U, U[:, -1])
     res_node = map_over_mesh(G, N + 1, threads)(Xn, Zn, U_node, *nd_data, ca.repmat(p, 1, N + 1))
-    blocks, linear_jac = _block_structure(slices, model, col, linear, roads_c, x_ref, G, nd_data, N)
+    blocks, linear_jac = _block_structure(slices, model, col, point, linear, roads_c, x_ref, G, nd_data, N)
     res_lin = linear.map(N)(Xn[:, :-1], ca.reshape(Xc, nx, dc * N), Xn[:, 1:], *int_data[1:])
 
     g_parts = [ca.vec(res_int), ca.vec(res_node)]
@@ -305,7 +306,7 @@ def map_over_mesh(fn: ca.Function, n: int, threads: int) -> ca.Function:
     return fn.map(n, "thread", threads) if threads > 1 else fn.map(n)
 
 
-def _block_structure(slices, model, col, linear, roads_c, x_ref, G, nd_data, N):
+def _block_structure(slices, model, col, point, linear, roads_c, x_ref, G, nd_data, N):
     """Which NLP variables and constraint rows each nonlinear block touches (for the derivatives),
     and the constant Jacobian of the linear part of the interval residuals."""
     nx, nz, nu, d = model.nx, model.nz, model.nu, col.degree
@@ -331,7 +332,6 @@ def _block_structure(slices, model, col, linear, roads_c, x_ref, G, nd_data, N):
     rows_pt = k_of * n_int + j_of * (nx + nz)
     lam_pt = rows_pt[None, :] + np.arange(nx + nz)[:, None]
     ref_pt = np.where(last[:, None], x_ref[k_of + 1], x_ref[k_of]).T
-    point = _point_function(model)
     pt_data = [ca.DM(roads_c), ca.DM(ref_pt)]
 
     v_nd = np.vstack([ix, izn, np.hstack([iu, iu[:, -1:]])])
