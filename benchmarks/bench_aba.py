@@ -10,7 +10,9 @@ with the final mesh's solve time `final_s`, the part of it in function/derivativ
 IPOPT's timing statistics of the final mesh's last try); the rest is IPOPT's own vector algebra.
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
-so 2,000 nodes. Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tracks hillclimb,panorama]
+so 2,000 nodes. `--project-start` sets `solver.project_multibody_start` (`mltp.pipeline.start_vector`).
+Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tracks hillclimb,panorama]
+[--project-start]
 """
 from __future__ import annotations
 
@@ -81,6 +83,8 @@ def main() -> int:
                     "guess), or both: warm,cold")
     ap.add_argument("--tracks", default="hillclimb,panorama")
     ap.add_argument("--results", type=Path, default=None, help="folder for the HDF5 results")
+    ap.add_argument("--project-start", action="store_true", help="project the multibody's mapped and resampled "
+                    "starts (solver.project_multibody_start)")
     args = ap.parse_args()
     starts = set(args.starts.split(","))
     if not starts or not starts <= {"warm", "cold"}:
@@ -101,7 +105,8 @@ def main() -> int:
             log = folder / f"{key}_ipopt.txt"  # each solve rewrites it: it ends with the last one's statistics
             cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
                    "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0},
-                   "solver": {"ipopt_options": {"output_file": str(log), "file_print_level": 3,
+                   "solver": {"project_multibody_start": args.project_start,
+                              "ipopt_options": {"output_file": str(log), "file_print_level": 3,
                                                 "print_timing_statistics": "yes"}}}
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))

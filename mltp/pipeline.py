@@ -32,6 +32,7 @@ from mltp.config import LoadedRun
 from mltp.config.build import build_suspension
 from mltp.config.errors import InputError, Problem
 from mltp.ocp.model_mapping import dt_to_aba
+from mltp.ocp.projection import Projection, project_states
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
@@ -64,6 +65,7 @@ class StageOutput:
     out: SolverOutput
     traj: Trajectory
     first_try: tuple[str, int] | None = None  # (status, iterations) of a failed first try (`_stage`)
+    projection: Projection | None = None  # of a start not solved on this mesh (`start_vector`)
 
 
 def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
@@ -83,19 +85,41 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
-           primal_warm: bool = False) -> StageOutput:
+           primal_warm: bool = False, project: bool = False) -> StageOutput:
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
     into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
     left the mapped double-track within 5 iterations (infeasibility 1 to 550) and were stopped in the
     restoration phase (`mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) after 16; the cold ones converged in
-    12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count)."""
+    12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count).
+    With `project`, the guess is projected first (`start_vector`)."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
     solver = Solver(tr, settings.solver)
+    w0, projection = start_vector(tr, solver, guess, p, project)
     out, first_try = _solve_or_retry_cold(
-        lambda warm: solver.solve(tr.pack(guess), p, primal_warm=warm, progress=report), primal_warm)
-    return StageOutput(tr, out, tr.unpack(out.w), first_try)
+        lambda warm: solver.solve(w0, p, primal_warm=warm, progress=report), primal_warm)
+    return StageOutput(tr, out, tr.unpack(out.w), first_try, projection)
+
+
+def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.ndarray,
+                 project: bool) -> tuple[np.ndarray, Projection | None]:
+    """The NLP start of `guess`. With `project` (a guess not solved on this mesh: mapped from the
+    double-track, or resampled from another mesh) and the solver setting `project_start`, the
+    model's vertical subsystem (`VehicleModel.vertical_states`) is re-solved on its collocation
+    equations first (`mltp.ocp.projection`): the mapping balances it point by point, not along the
+    mesh, and interpolation does not keep its stiff dynamics either.
+
+    Off by default, because it changes the path more than the work: `benchmarks/bench_aba.py`
+    (`--project-start`), the same day, the same sector times: on the hill-climb the 2 m level took 36
+    iterations instead of 110 and the 1 m mesh 42 instead of 49, 289 s instead of 494; on Mount
+    Panorama the 2 m level took 27 instead of 35, but its solution drifts through the Esses
+    (s = 1760-1790 m, 1.5 rad at the steering wheel against 0.25), a coarse-mesh optimum the 1 m
+    mesh climbs out of in 73 iterations instead of 39: 298 s instead of 154-220."""
+    w0 = tr.pack(guess)
+    if not project or not solver.settings.project_start or not tr.model.vertical_states:
+        return w0, None
+    return project_states(tr, w0, p, solver.jacobian, tr.model.vertical_states)
 
 
 def _solve_or_retry_cold(solve_once: Callable[[bool], SolverOutput],
@@ -185,6 +209,7 @@ def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info:
         channels=node_channels(model, stage, p),
         sensitivities=dict(sensitivities or {}),
         attrs={"objective": stage.out.objective, "stage_wall_s": stage.out.wall_s, **info, **_first_try_attrs(stage),
+               **projection_attrs(stage.projection),
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
@@ -194,6 +219,16 @@ def _first_try_attrs(stage: StageOutput) -> dict:
     if stage.first_try is None:
         return {}
     return {"first_try_status": stage.first_try[0], "first_try_iterations": stage.first_try[1]}
+
+
+def projection_attrs(projection: Projection | None) -> dict:
+    """A start's projection (`start_vector`): the vertical subsystem's largest collocation residual
+    before and after, and the Newton iterations."""
+    if projection is None:
+        return {}
+    return {"start_residual": projection.residual_before,
+            "start_residual_projected": projection.residual_after,
+            "start_projection_iterations": projection.iterations}
 
 
 def _multibody(run: LoadedRun) -> VehicleModel:
@@ -324,7 +359,10 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
             guess = _mapped(resample(dt_traj, frames.s, col, level.s, col), level, dt, aba, run.car, col, settings)
         else:
             guess = resample(traj, s, col, level.s, col)
-        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True)
+        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True,
+                       project=True)
+        if traj is None:
+            info.update({f"ladder_{k}": v for k, v in projection_attrs(stage.projection).items()})
         iterations.append(stage.out.iterations)
         info.update(coarse_iterations=sum(iterations), coarse_nodes=levels[0] + 1,
                     ladder_nodes=np.array(levels[:len(iterations)]) + 1, ladder_iterations=np.array(iterations),
@@ -357,7 +395,8 @@ def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
         info = {"coarse_iterations": 0, "coarse_nodes": 0}
     else:
         guess, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
-    return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True), info
+    return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True,
+                  project=earlier is None), info
 
 
 def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
@@ -458,7 +497,7 @@ class CaseSolver:
         for name, kept in self.nlps.items():
             t0 = time.perf_counter()
             report = None if progress is None else (lambda it, name=name: progress(name, it))
-            info = {"coarse_iterations": 0, "coarse_nodes": 0}
+            info, projection = {"coarse_iterations": 0, "coarse_nodes": 0}, None
             if warm is not None and name in warm:
                 start = warm[name]
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
@@ -473,10 +512,10 @@ class CaseSolver:
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
+                w0, projection = start_vector(kept.tr, kept.solver, trajectory, p, project=True)
                 out, first_try = _solve_or_retry_cold(
-                    lambda warm: kept.solver.solve(kept.tr.pack(trajectory), p, primal_warm=warm, progress=report),
-                    name == "aba")
-            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try)
+                    lambda warm: kept.solver.solve(w0, p, primal_warm=warm, progress=report), name == "aba")
+            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try, projection)
             if name == "dt":
                 dt_traj = stage.traj
             sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, kept.model.param_names)

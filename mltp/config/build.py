@@ -113,6 +113,7 @@ def build_settings(run: RunBody) -> RunSettings:
             max_wall_time=solver.max_wall_time_s,
             continuation=solver.continuation,
             multibody_coarse_spacing=solver.multibody_coarse_spacing_m,
+            project_start=solver.project_multibody_start,
             threads=solver.threads,
             compile=solver.compile,
             extra_options=dict(solver.ipopt_options),

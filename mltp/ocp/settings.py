@@ -53,6 +53,7 @@ class SolverSettings:
     compile: bool = True  # compile the block derivatives with the C compiler (cached on disk)
     continuation: bool = True  # solve a coarse mesh first and warm-start the fine one (see pipeline)
     multibody_coarse_spacing: float | None = 2.5  # [m] the multibody's mesh ladder starts this coarse; None: off
+    project_start: bool = False  # project a mapped or resampled start's vertical subsystem (`mltp.ocp.projection`)
     extra_options: dict = field(default_factory=dict)  # passed to IPOPT as given ("ipopt." prefix added)
 
 

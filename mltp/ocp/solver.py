@@ -10,6 +10,7 @@ from typing import Callable
 
 import casadi as ca
 import numpy as np
+import scipy.sparse as sp
 
 from mltp import interrupt
 from mltp.ocp.derivatives import constraint_jacobian, constraint_residuals, lagrangian_hessian
@@ -162,15 +163,25 @@ class Solver:
         self._nlp = problem.nlp  # with a transcription's g assembled from its (compiled) blocks
         self._instances: dict[str, tuple] = {}
 
+    def _derivatives(self) -> None:
+        pb, st = self.problem, self.settings
+        if self._jac_g is None:
+            self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile))
+            self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"])
+        if self._hess_lag is None:
+            self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
+
+    def jacobian(self, w: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, sp.csc_matrix]:
+        """The residuals g(w, p) and their Jacobian, from the `jac_g` Function IPOPT uses."""
+        self._derivatives()
+        g, J = self._jac_g(w, p)
+        return np.asarray(g).ravel(), J.sparse()
+
     def _instance(self, start: str):
         if start not in self._instances:
             tune_process()
             pb, st = self.problem, self.settings
-            if self._jac_g is None:
-                self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile))
-                self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"])
-            if self._hess_lag is None:
-                self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
+            self._derivatives()
             opts = ipopt_options(st, start)
             opts["jac_g"], opts["hess_lag"] = self._jac_g, self._hess_lag
             forward = _Forward()

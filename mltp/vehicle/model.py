@@ -71,6 +71,8 @@ class VehicleModel:
     initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax) -> (X, Z, U) physical
     angle_states: tuple[int, ...] = ()  # states whose reference is an angle, unwrapped along the mesh
     lateral_periodic: bool = False  # closed laps: add n_N = n_0 (a model whose n is not a state)
+    vertical_states: tuple[int, ...] = ()  # the stiff vertical subsystem a mapped start is projected onto
+    # (heave, pitch, roll, their rates, suspension travels and rates: `mltp.ocp.projection`)
 
     @property
     def nx(self) -> int:

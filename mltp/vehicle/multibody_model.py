@@ -63,6 +63,9 @@ EXTRA_UNITS: tuple[str, ...] = DT_EXTRA_UNITS + ("rad",) * 4 + ("m",) * 4 + ("m/
 I_YAW, I_PITCH, I_ROLL = 3, 4, 5
 I_VX = STATE_NAMES.index("vx_gb")
 I_Z, I_ZDOT, I_OMEGA = 12, 16, 20
+#: chassis height, pitch and roll, vz, wx and wy of its twist, the 4 travels and their rates: the
+#: vertical dynamics, driven by the planar motion (position, yaw, vx, vy, wz) and the wheel speeds
+VERTICAL_STATES = (2, I_PITCH, I_ROLL, I_VX + 2, I_VX + 3, I_VX + 4, *range(I_Z, I_Z + 4), *range(I_ZDOT, I_ZDOT + 4))
 #: Accelerations that vanish at a static equilibrium on a flat road: vz, wx, wy, zddot (4).
 STATIC_ROWS = (8, 9, 10, 16, 17, 18, 19)
 E_Y = ca.DM([0.0, 0.0, 0.0, 0.0, 1.0, 0.0])
@@ -398,5 +401,5 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=periodic, start_state=start_state, initial_guess=initial_guess, angle_states=(I_YAW,),
-        lateral_periodic=True,
+        lateral_periodic=True, vertical_states=VERTICAL_STATES,
     )
