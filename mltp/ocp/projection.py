@@ -12,11 +12,16 @@ points and at its end node (node 0 stays as given: an open sector pins it). For 
 subsystem that is an implicit (Radau) integration of the vertical dynamics under the given planar
 motion, solved for all intervals at once by Newton's method on the exact Jacobian rows.
 
-Measured with the projection of `VehicleModel.vertical_states` (IPOPT from the projected start):
-hill-climb, 2 m multibody level from the mapped 1 m double-track: the largest residual 3.9e3 -> 13,
-36 iterations and 45 s instead of 110 iterations, to the same objective (50.347826); Mount Panorama
-s = 2000-4000 m at 2 m: 27 iterations instead of 34 (46.468696 against 46.468348). The wheel states
-alone (travels and rates) left the chassis rows at 3.9e3 and took 139 iterations on the hill-climb.
+Measured with the projection of `VehicleModel.vertical_states` (IPOPT from the projected start),
+the 2 m multibody level from the mapped 1 m double-track: on the hill-climb the start's largest
+residual fell from 3.9e3 to 13 and IPOPT took 36 iterations (45 s) instead of 110, to the same
+objective (50.347826); on Mount Panorama s = 2000-4000 m 27 instead of 34, but to another optimum
+of that coarse mesh (46.468696 against 46.468348, a drift through the Esses), which made the 1 m
+mesh slower (see `mltp.pipeline.start_vector`, where it is a setting, off by default). Other
+subsets, same problems: the wheel states alone (travels and rates) left the chassis rows at 3.9e3
+and took 139 iterations on the hill-climb; heave and wheels (no pitch, roll) 89 on Panorama; the
+vertical states and the wheel speeds 36 on Panorama, into the same drift. The double-track's wheel
+speeds, projected on the 1 m hill-climb's start from its 4 m mesh: 181 iterations instead of 132.
 """
 from __future__ import annotations
 
