@@ -504,6 +504,7 @@ class CaseSolver:
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
                 first_try = None
             else:
+                mapped = name == "aba" and (guess is None or name not in guess)
                 if guess is not None and name in guess:
                     traj, s_old, col_old = guess[name]
                     trajectory = resample(traj, s_old, col_old, self.frames.s, self.colloc)
@@ -513,7 +514,7 @@ class CaseSolver:
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
-                w0, projection = start_vector(kept.tr, kept.solver, trajectory, p, project=True)
+                w0, projection = start_vector(kept.tr, kept.solver, trajectory, p, project=mapped)
                 out, first_try = _solve_or_retry_cold(
                     lambda warm: kept.solver.solve(w0, p, primal_warm=warm, progress=report), name == "aba")
             stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try, projection)
