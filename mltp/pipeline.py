@@ -112,8 +112,8 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
 
     Off by default, because it changes the path more than the work (`benchmarks/bench_aba.py`
     with and without `--project-start`, the same day, the same sector times): on the hill-climb the
-    2 m level took 36 iterations instead of 110 and the 1 m mesh 42 instead of 49, 289 and 301 s
-    against 466 s; on Mount Panorama the 2 m level took 27 instead of 35, but its solution drifts
+    2 m level took 36 iterations instead of 110 and the 1 m mesh 42 instead of 49, 274-301 s
+    (three runs) against 466 s; on Mount Panorama the 2 m level took 27 instead of 35, but its solution drifts
     through the Esses (s = 1760-1790 m, 1.5 rad at the steering wheel against 0.25), an optimum of
     the coarse mesh that the 1 m mesh leaves in 73 iterations instead of 39: 298 s against 278 s
     (a noisier hour; 154-220 s the day before)."""

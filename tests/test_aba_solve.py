@@ -147,6 +147,26 @@ def _local_defects(path, N: int) -> np.ndarray:
 
 
 @pytest.mark.slow
+def test_projected_start_reaches_the_same_optimum(aba_results, tmp_path):
+    """`solver.project_multibody_start`: the mapped start's vertical states re-solved on their
+    collocation equations (`mltp.ocp.projection`) before the multibody solve, at N = 80 on the demo.
+    The result records the projection, and the solve ends where the default start's does (measured:
+    the largest residual 106 -> 3e-10 in 8 Newton steps, then 45 IPOPT iterations against 65,
+    9.1886997 s both)."""
+    out = tmp_path / "projected.h5"
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
+                    "--set", "solver.project_multibody_start=true")
+    assert result.exit_code == 0, result.output
+    with h5py.File(out) as f, h5py.File(aba_results[80]) as g:
+        projected, default = f["aba"].attrs, g["aba"].attrs
+        assert projected["status"] == "converged"
+        assert projected["start_residual"] > 1.0 > 1e-8 > projected["start_residual_projected"]
+        assert projected["start_projection_iterations"] > 0
+        assert "start_residual" not in default  # off by default
+        assert projected["lap_time_s"] == pytest.approx(default["lap_time_s"], rel=1e-6)
+
+
+@pytest.mark.slow
 def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
     """Halving h must shrink the local defects: Radau IIA (3 stages) has order 5 at the nodes for smooth
     ODEs, but h (~0.1 s at N = 40) is longer than the wheel-hop and wheel-spin time constants (7 ms,

@@ -10,7 +10,7 @@ With every other variable held, the collocation equations of a subset S of the s
 collocation point of every interval, form a square system in the values of S at the interval's own
 points and at its end node (node 0 stays as given: an open sector pins it). For the vertical
 subsystem that is an implicit (Radau) integration of the vertical dynamics under the given planar
-motion, solved for all intervals at once by Newton's method on the exact Jacobian rows.
+motion, solved for all intervals at once by a damped Newton method on the exact Jacobian rows.
 
 Measured with the projection of `VehicleModel.vertical_states` (IPOPT from the projected start),
 the 2 m multibody level from the mapped 1 m double-track: on the hill-climb the start's largest
@@ -67,29 +67,39 @@ def subsystem_indices(tr: Transcription, states: tuple[int, ...]) -> tuple[np.nd
 
 
 def project_states(tr: Transcription, w: np.ndarray, p: np.ndarray, jacobian: Jacobian,
-                   states: tuple[int, ...], max_iter: int = 12, tol: float = 1e-8) -> tuple[np.ndarray, Projection]:
+                   states: tuple[int, ...], max_iter: int = 12, tol: float = 1e-8,
+                   max_halvings: int = 8) -> tuple[np.ndarray, Projection]:
     """w with the variables of `states` re-solved so that their collocation equations hold (to `tol`,
-    in the scaled residuals) with every other variable of w held; Newton steps are clipped to the
-    variable bounds, and the iterate with the smallest residual is returned (the start itself when
-    no step improves it, e.g. a singular subsystem)."""
+    the largest scaled residual) with every other variable of w held. Damped Newton: each step is
+    clipped to the variable bounds and halved (up to `max_halvings` times) until the residual's
+    2-norm decreases; without such a step the iteration stops where it is (on the demo's unresolved
+    7 m mesh full steps drove the residual from 43 to 6e3). Returns the iterate and how it went."""
     rows, cols = subsystem_indices(tr, states)
-    best, w_best = np.inf, w
-    before, iterations = None, 0
-    current = np.array(w, dtype=float)
-    for it in range(max_iter + 1):
-        g, J = jacobian(current, p)
+
+    def residual_at(v):
+        g, J = jacobian(v, p)
         r = np.asarray(g, dtype=float).ravel()[rows]
-        residual = float(np.abs(r).max()) if np.all(np.isfinite(r)) else np.inf
-        if before is None:
-            before = residual
-        if residual < best:
-            best, w_best, iterations = residual, current.copy(), it
-        if residual < tol or it == max_iter or not np.isfinite(residual):
-            break
-        A = sp.csr_matrix(J)[rows][:, cols].tocsc()
-        step = spl.spsolve(A, r)
+        return (r, J) if np.all(np.isfinite(r)) else (None, None)
+
+    current = np.array(w, dtype=float)
+    r, J = residual_at(current)
+    if r is None:
+        return current, Projection(0, np.inf, np.inf)
+    before, iterations = float(np.abs(r).max()), 0
+    while iterations < max_iter and np.abs(r).max() >= tol:
+        step = spl.spsolve(sp.csr_matrix(J)[rows][:, cols].tocsc(), r)
         if not np.all(np.isfinite(step)):
             break
-        current = current.copy()
-        current[cols] = np.clip(current[cols] - step, tr.lbw[cols], tr.ubw[cols])
-    return w_best, Projection(iterations, before, best)
+        norm, alpha, accepted = np.linalg.norm(r), 1.0, False
+        for _ in range(max_halvings + 1):
+            trial = current.copy()
+            trial[cols] = np.clip(current[cols] - alpha * step, tr.lbw[cols], tr.ubw[cols])
+            r_trial, J_trial = residual_at(trial)
+            if r_trial is not None and np.linalg.norm(r_trial) < norm:
+                current, r, J, accepted = trial, r_trial, J_trial, True
+                break
+            alpha *= 0.5
+        if not accepted:
+            break
+        iterations += 1
+    return current, Projection(iterations, before, float(np.abs(r).max()))
