@@ -115,8 +115,8 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
     2 m level took 36 iterations instead of 110 and the 1 m mesh 42 instead of 49, 274-301 s
     (three runs) against 466 s; on Mount Panorama the 2 m level took 27 instead of 35, but its solution drifts
     through the Esses (s = 1760-1790 m, 1.5 rad at the steering wheel against 0.25), an optimum of
-    the coarse mesh that the 1 m mesh leaves in 73 iterations instead of 39: 298 s against 278 s
-    (a noisier hour; 154-220 s the day before)."""
+    the coarse mesh that the 1 m mesh leaves in 73-85 iterations instead of 39: 275 s against 146 s
+    in the same quiet hour."""
     w0 = tr.pack(guess)
     if not project or not solver.settings.project_start or not tr.model.vertical_states:
         return w0, None
