@@ -51,19 +51,10 @@ def subsystem_indices(tr: Transcription, states: tuple[int, ...]) -> tuple[np.nd
     """(rows, cols) of the square subsystem: the collocation (and, for Legendre, continuity) rows of
     `states` in every interval, and the variables of `states` at each interval's own collocation
     points and its end node."""
-    nx, nz, N, col = tr.model.nx, tr.model.nz, tr.N, tr.colloc
-    d = col.degree
-    dc = d - 1 if col.ends_at_one else d
-    n_int = d * (nx + nz) + (0 if col.ends_at_one else nx)
-    S = np.asarray(states, dtype=int)
-    k = np.arange(N)[:, None, None]
-    row_offsets = np.arange(d) * (nx + nz)
-    if not col.ends_at_one:
-        row_offsets = np.append(row_offsets, d * (nx + nz))  # continuity into node k+1
-    rows = k * n_int + row_offsets[None, :, None] + S[None, None, :]
-    own = tr.slices["xc"].start + k * (nx * dc) + np.arange(dc)[None, :, None] * nx + S[None, None, :]
-    node = tr.slices["x"].start + (k + 1) * nx + S[None, None, :]
-    return rows.ravel(), np.concatenate([own, node], axis=1).ravel()
+    S = list(states)
+    node, own = tr.state_variables()
+    cols = np.concatenate([own[:, :, S], node[1:, None, S]], axis=1)
+    return tr.state_rows()[:, :, S].ravel(), cols.ravel()
 
 
 def project_states(tr: Transcription, w: np.ndarray, p: np.ndarray, jacobian: Jacobian,

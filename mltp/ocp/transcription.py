@@ -87,6 +87,21 @@ class Transcription:
         dc = d - 1 if self.colloc.ends_at_one else d
         return m.nx, m.nz, m.nu, N, d, dc
 
+    def state_variables(self) -> tuple[np.ndarray, np.ndarray]:
+        """Indices into w of the node states, (N+1, nx), and of each interval's own collocation
+        states, (N, dc, nx): the layout `pack` writes."""
+        nx, nz, nu, N, d, dc = self._dims()
+        index = np.arange(self.n_variables)
+        return index[self.slices["x"]].reshape(N + 1, nx), index[self.slices["xc"]].reshape(N, dc, nx)
+
+    def state_rows(self) -> np.ndarray:
+        """Rows of g, (N, d, nx), of each interval's collocation equation per point and state; for a
+        scheme that does not end at tau = 1 (Legendre) a last (N, d+1, nx) slice: the continuity rows."""
+        nx, nz, nu, N, d, dc = self._dims()
+        n_int = d * (nx + nz) + (0 if self.colloc.ends_at_one else nx)
+        offsets = np.arange(d if self.colloc.ends_at_one else d + 1) * (nx + nz)
+        return np.arange(N)[:, None, None] * n_int + offsets[None, :, None] + np.arange(nx)[None, None, :]
+
     def pack(self, traj: Trajectory) -> np.ndarray:
         """Physical trajectory -> scaled NLP vector."""
         nx, nz, nu, N, d, dc = self._dims()
