@@ -11,10 +11,11 @@ IPOPT's timing statistics of the final mesh's last try); the rest is IPOPT's own
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
 so 2,000 nodes. `--project-start` sets `solver.project_multibody_start` (`mltp.pipeline.start_vector`).
-`--ipopt KEY=VALUE` adds an IPOPT option to every solve (`solver.ipopt_options`), to compare one
-in the same hour against a run without it.
+`--set KEY=VALUE` overrides a run setting as `mltp solve --set` does (an IPOPT option:
+`--set solver.ipopt_options.corrector_type=affine`), to compare it in the same hour against a run
+without it.
 Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tracks hillclimb,panorama]
-[--project-start] [--ipopt KEY=VALUE ...]
+[--project-start] [--set KEY=VALUE ...]
 """
 from __future__ import annotations
 
@@ -78,20 +79,6 @@ def _ladder(attrs) -> str:
     return f" ladder={steps} ladder_status={attrs['ladder_status']}"
 
 
-def _option(text: str, ap: argparse.ArgumentParser) -> tuple[str, object]:
-    """KEY=VALUE of --ipopt, the value an int or a float where it reads as one (IPOPT's numeric
-    options), else the string (its keyword options: yes, affine, ...)."""
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        ap.error(f"--ipopt: expected KEY=VALUE, got {text!r}")
-    for kind in (int, float):
-        try:
-            return key, kind(value)
-        except ValueError:
-            pass
-    return key, value
-
-
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--spacing", type=float, default=1.0)
@@ -101,13 +88,13 @@ def main() -> int:
     ap.add_argument("--results", type=Path, default=None, help="folder for the HDF5 results")
     ap.add_argument("--project-start", action="store_true", help="project the multibody's mapped and resampled "
                     "starts (solver.project_multibody_start)")
-    ap.add_argument("--ipopt", action="append", default=[], metavar="KEY=VALUE",
-                    help="an extra IPOPT option for every solve (solver.ipopt_options), repeatable")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a run setting as `mltp solve --set` does, repeatable "
+                    "(e.g. solver.ipopt_options.corrector_type=affine)")
     args = ap.parse_args()
     starts = set(args.starts.split(","))
     if not starts or not starts <= {"warm", "cold"}:
         ap.error(f"--starts: expected warm, cold or warm,cold, got {args.starts!r}")
-    extra = dict(_option(a, ap) for a in args.ipopt)
     failed = False
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -125,11 +112,11 @@ def main() -> int:
             cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
                    "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0},
                    "solver": {"project_multibody_start": args.project_start,
-                              "ipopt_options": {**extra, "output_file": str(log), "file_print_level": 3,
+                              "ipopt_options": {"output_file": str(log), "file_print_level": 3,
                                                 "print_timing_statistics": "yes"}}}
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))
-            run = load_run(path)
+            run = load_run(path, overrides=args.set)
             if "warm" in starts:
                 t0 = time.perf_counter()
                 result = solve_case(run, model="aba", progress=_progress)
