@@ -16,9 +16,10 @@ in [-1, 1], Radau IIA degree 3 on a fixed step, x_0 = 0.5, cost sum |x_k|^2 + 0.
 get the same NLP (same variables, the same constraint rows, the same start); the time is the
 solver call alone (building the NLP and the solver is not counted), after
 `mltp.ocp.linear_solver_runtime.tune_process()` as in every mltp solve.
-Measured here (2 cores): at 500 stages (49,024 variables) both took 11 iterations to the same
-objective, IPOPT 0.72 s and fatrop 0.58 s per iteration (1.2x); at 2,000 stages (the multibody's
-1 m mesh) IPOPT took 3.15 s per iteration, and the fatrop process was killed during set-up.
+Measured here (2 cores), 500 stages (49,024 variables), the same objective: IPOPT 10 iterations,
+0.76 s each; fatrop 11, 0.59 s each (1.3x per iteration, 1.16x in all). At 2,000 stages (the
+multibody's 1 m mesh), with the MUMPS options only (before this script took mltp's), IPOPT took
+3.15 s per iteration; the fatrop process was killed by the system before it printed a result.
 Prints one line per solver:
 BENCH solver=S stages=N variables=NV constraints=NG iterations=K wall_s=T per_iteration_s=t status=S
 Usage: python benchmarks/bench_stage_solvers.py [--stages 500] [--solvers ipopt,fatrop]
@@ -34,6 +35,8 @@ import numpy as np
 
 from mltp.ocp.collocation import collocation
 from mltp.ocp.linear_solver_runtime import tune_process
+from mltp.ocp.settings import SolverSettings
+from mltp.ocp.solver import ipopt_options
 
 NX, NU, DEGREE, STEP = 24, 2, 3, 0.05
 
@@ -48,28 +51,26 @@ def stage_ocp(n_stages: int) -> tuple[dict, np.ndarray, np.ndarray, list[bool]]:
     col = collocation("radau", DEGREE)
     nv = NU + NX * DEGREE
     w, g, lbg, ubg = [], [], [], []
+
+    def row(expr, lo: float, hi: float) -> None:
+        g.append(expr)
+        lbg.extend([lo] * expr.numel())
+        ubg.extend([hi] * expr.numel())
+
     x = [ca.SX.sym(f"x{k}", NX) for k in range(n_stages + 1)]
     cost = 0
-    g.append(x[0] - 0.5)
-    lbg += [0.0] * NX
-    ubg += [0.0] * NX
+    row(x[0] - 0.5, 0.0, 0.0)
     for k in range(n_stages):
         v = ca.SX.sym(f"v{k}", nv)
         w += [x[k], v]
         u = v[:NU]
         pts = [x[k]] + [v[NU + NX * j:NU + NX * (j + 1)] for j in range(DEGREE)]
-        g.append(x[k + 1] - pts[-1])
-        lbg += [0.0] * NX
-        ubg += [0.0] * NX
+        row(x[k + 1] - pts[-1], 0.0, 0.0)
         for j in range(1, DEGREE + 1):
             slope = sum(col.C[r, j] * pts[r] for r in range(DEGREE + 1))
             f = -pts[j] + 0.5 * ca.tanh(A @ pts[j]) + B @ u + 0.1 * ca.sin(pts[j]) * (u[0] + u[1])
-            g.append(slope - STEP * f)
-            lbg += [0.0] * NX
-            ubg += [0.0] * NX
-        g.append(u)
-        lbg += [-1.0] * NU
-        ubg += [1.0] * NU
+            row(slope - STEP * f, 0.0, 0.0)
+        row(u, -1.0, 1.0)
         cost += ca.sumsqr(x[k]) + 0.1 * ca.sumsqr(u)
     w.append(x[n_stages])
     cost += ca.sumsqr(x[n_stages])
@@ -78,12 +79,14 @@ def stage_ocp(n_stages: int) -> tuple[dict, np.ndarray, np.ndarray, list[bool]]:
 
 
 def solver_options(name: str, equality: list[bool]) -> dict:
-    if name == "ipopt":  # mltp's MUMPS settings (`mltp.ocp.solver.ipopt_options`)
-        return {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "ipopt.max_iter": 200,
-                "ipopt.mu_strategy": "adaptive", "ipopt.mumps_pivot_order": 6, "ipopt.mumps_pivtol": 1e-3}
+    """IPOPT: mltp's own cold-start options (`mltp.ocp.solver.ipopt_options`, default settings);
+    fatrop: its automatic stage-structure detection with the same iteration limit."""
+    settings = SolverSettings()
+    if name == "ipopt":
+        return ipopt_options(settings, "cold")
     if name == "fatrop":
         return {"structure_detection": "auto", "equality": equality, "print_time": False,
-                "fatrop.max_iter": 200, "fatrop.print_level": 0}
+                "fatrop.max_iter": settings.max_iter, "fatrop.print_level": 0}
     raise ValueError(f"unknown solver {name!r}: expected ipopt or fatrop")
 
 
