@@ -8,6 +8,9 @@ nodes:iterations per coarse mesh; `start=cold` is the multibody alone, on the co
 with the final mesh's solve time `final_s`, the part of it in function/derivative evaluations
 `eval_s`, and the part in the KKT solves `kkt_s` (MUMPS's factorizations and back-solves, from
 IPOPT's timing statistics of the final mesh's last try); the rest is IPOPT's own vector algebra.
+`factorizations` counts that solve's KKT factorizations: one per iteration, more where IPOPT's
+inertia correction (Waechter and Biegler 2006, sec. 3.1) refactors with a Hessian regularisation
+after a first try without (on the hill-climb's 1 m mesh 77 for 42 iterations).
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
 so 2,000 nodes. `--project-start` sets `solver.project_multibody_start` (`mltp.pipeline.start_vector`).
@@ -46,12 +49,21 @@ EVALUATIONS = ("f", "g", "grad_f", "jac_g", "hess_l")
 #: IPOPT's timing statistics: the wall time of its linear-system solves (factorizations included)
 KKT_WALL = re.compile(r"StdAugSystemSolverMultiSolve\.*:.*wall:\s*([0-9.]+)\)")
 
+#: IPOPT's log at print level 6: the factorizations one iteration's step needed
+TRIAL_FACTORIZATIONS = re.compile(r"Number of trial factorizations performed:\s*(\d+)")
 
-def kkt_seconds(log: Path) -> str:
-    """` kkt_s=T` from the timing statistics that end the IPOPT log `log` (the last solve written to
-    it: the final mesh), or "" when the log has none."""
-    found = KKT_WALL.findall(log.read_text(errors="replace")) if log.is_file() else []
-    return f" kkt_s={float(found[-1]):.1f}" if found else ""
+#: the IPOPT log's print level: 6 is the lowest that reports the trial factorizations
+LOG_LEVEL = 6
+
+
+def kkt_fields(log: Path) -> str:
+    """` kkt_s=T factorizations=F` from the IPOPT log `log` (the last solve written to it: the final
+    mesh), leaving out what the log does not have."""
+    text = log.read_text(errors="replace") if log.is_file() else ""
+    found = KKT_WALL.findall(text)
+    trials = TRIAL_FACTORIZATIONS.findall(text)
+    return (f" kkt_s={float(found[-1]):.1f}" if found else "") + \
+        (f" factorizations={sum(map(int, trials))}" if trials else "")
 
 
 def _line(model, name, m, wall, start, kkt=""):
@@ -112,7 +124,7 @@ def main() -> int:
             cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
                    "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0},
                    "solver": {"project_multibody_start": args.project_start,
-                              "ipopt_options": {"output_file": str(log), "file_print_level": 3,
+                              "ipopt_options": {"output_file": str(log), "file_print_level": LOG_LEVEL,
                                                 "print_timing_statistics": "yes"}}}
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))
@@ -122,7 +134,7 @@ def main() -> int:
                 result = solve_case(run, model="aba", progress=_progress)
                 wall = time.perf_counter() - t0
                 _line("dt", run.ribbon.name, result.models["dt"], result.models["dt"].solve_wall_s, "cold")
-                _line("aba", run.ribbon.name, result.models["aba"], wall, "warm", kkt_seconds(log))
+                _line("aba", run.ribbon.name, result.models["aba"], wall, "warm", kkt_fields(log))
                 if args.results is not None:
                     write_result(args.results / f"{key}_aba.h5", result)
                 failed |= not result.converged
@@ -139,7 +151,7 @@ def main() -> int:
                       f"{stage.tr.n_variables} constraints={stage.tr.n_constraints} iterations="
                       f"{stage.out.iterations} wall_s={wall:.1f} status={stage.out.status} start=cold "
                       f"lap_time_s={float(stage.traj.h.sum()):.3f} final_s={stage.out.wall_s:.1f} "
-                      f"eval_s={evals:.1f}{kkt_seconds(log)}", flush=True)
+                      f"eval_s={evals:.1f}{kkt_fields(log)}", flush=True)
                 failed |= not stage.out.converged
     return 1 if failed else 0
 

@@ -116,7 +116,10 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
     (three runs) against 466 s; on Mount Panorama the 2 m level took 27 instead of 35, but its solution drifts
     through the Esses (s = 1760-1790 m, 1.5 rad at the steering wheel against 0.25), an optimum of
     the coarse mesh that the 1 m mesh leaves in 73-85 iterations instead of 39: 275 s against 146 s
-    in the same quiet hour."""
+    in the same quiet hour. (Later: 250.3 s against 384.4 s on the hill-climb, the same hour.)
+    Projecting only the 1 m mesh's start on Panorama, from the unprojected 2 m solution: 34
+    iterations instead of 39, but the projection's 6 Newton steps took 14.5 s, 94.1 s in all, no
+    gain over the 39 iterations."""
     w0 = tr.pack(guess)
     if not project or not solver.settings.project_start or not tr.model.vertical_states:
         return w0, None

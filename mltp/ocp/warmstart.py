@@ -49,7 +49,13 @@ def cold_trajectory(model: VehicleModel, car: CarParams, frames: TrackFrames, co
 
 def resample(traj: Trajectory, s_old: np.ndarray, col_old: Collocation, s_new: np.ndarray,
              col_new: Collocation) -> Trajectory:
-    """Interpolate a solved trajectory from mesh s_old onto mesh s_new (same model)."""
+    """Interpolate a solved trajectory from mesh s_old onto mesh s_new (same model), piecewise
+    linearly in s through the nodes and collocation points.
+
+    Evaluating each old interval's collocation polynomial instead (eq. 29) was measured twice on the
+    multibody's 2 m -> 1 m step on Mount Panorama: the start's largest residual fell only from 5.9e2
+    to 4.6e2 (the 2 m solution does not resolve the wheel-hop dynamics the 1 m mesh sees), and
+    IPOPT took 38 iterations instead of 39, so the linear rule stays."""
     sc_old = collocation_arc_lengths(s_old, col_old).ravel()
     sc_new = collocation_arc_lengths(s_new, col_new)
     N, d = len(s_new) - 1, col_new.degree
