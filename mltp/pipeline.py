@@ -7,8 +7,11 @@ in arc length, starts the fine mesh as a primal warm start (`_stage`). Measured 
 same lap times to 1e-7 relative): Mount Panorama s = 2000-4000 m at 1 m, 91 coarse + 30 fine
 iterations, 35-38 s, against 64 iterations, 42 s cold; the hill-climb at 1.5 m, 51 + 30, 15 s
 against 61, 27 s; the short sector at 1.5 m, 32 + 40, 3.0 s against 87, 4.1 s. The fine mesh with
-the cold options instead took 56, 40 and 49 iterations. Otherwise the quasi-steady guess starts
-the configured mesh. `--warm-start FILE.h5` resamples an earlier solution instead.
+the cold options instead took 56, 40 and 49 iterations. The hill-climb at 1 m is the exception:
+40 + 132 iterations, 82-97 s; with the cold options on the fine mesh 40 + 93, 49.2 s; cold at 1 m
+118, 56.7 s (the same optimum to 2e-8 relative). Its fine solve crawls through the flat-out,
+power-limited entry of the R50 corner after the crest (s = 1378-1395 m). Otherwise the quasi-steady
+guess starts the configured mesh. `--warm-start FILE.h5` resamples an earlier solution instead.
 
 `--model aba` solves the double-track first, maps its solution node by node onto the multibody
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
