@@ -128,9 +128,9 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         # 1e-4, 10 s with this. The ordering at 1e-6 left the double-track on the short sector at N = 80
         # at 3,000 iterations (72 with METIS, 71 with this); at 1e-4 a warm-started multibody at N = 40
         # in test_sensitivity ended Infeasible_Problem_Detected. Over 10 iterations from the 2 m level's
-        # solution (three runs each, medians of the KKT wall): AMD (0) 15.4 s, AMF (2) 24.7, PORD (4)
-        # 19.7, METIS (5) 19.3, this 15.0; without MUMPS's maximum-weight matching
-        # (mumps_permuting_scaling = 0) 12.1 s, but end to end that changed the iterates enough to
+        # solution (KKT wall, one run each, or the median of three): AMD (0) 15.4 s, AMF (2) 24.7, PORD
+        # (4) 19.7, METIS (5) 19.3, this 15.0 (of 3); without MUMPS's maximum-weight matching
+        # (mumps_permuting_scaling = 0) 12.1 s (of 3), but end to end that changed the iterates enough to
         # take the Panorama 2 m level 53 iterations instead of 35 (184 s against 159 s in all, the same
         # hour) and the hill-climb's 2 m level past 150 instead of 110, so it is left at MUMPS's choice.
         opts["ipopt.mumps_pivot_order"] = 6
