@@ -10,9 +10,9 @@ point (74 per stage), with the 72 collocation equations as stage equality constr
 form a fatrop port of `mltp.ocp.transcription` would take; this script measures what it would buy
 per iteration before anyone writes it.
 
-The OCP: x' = -x + tanh(A x) / 2 + B u + 0.1 sin(x) (u_1 + u_2) (damped), A and B
-random (seed 0), 24 states, 2 inputs
-in [-1, 1], Radau IIA degree 3 on a fixed step, x_0 = 0.5, cost sum |x_k|^2 + 0.1 |u_k|^2. Both solvers
+The OCP: x' = -x + tanh(A x) / 2 + B u + 0.1 sin(x) (u_1 + u_2) (damped), A and B random (seed 0),
+24 states, 2 inputs in [-1, 1], Radau IIA degree 3 on a fixed step, x_0 = 0.5, cost
+sum |x_k|^2 + 0.1 |u_k|^2. Both solvers
 get the same NLP (same variables, the same constraint rows, the same start); the time is the
 solver call alone (building the NLP and the solver is not counted), after
 `mltp.ocp.linear_solver_runtime.tune_process()` as in every mltp solve.

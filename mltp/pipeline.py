@@ -121,8 +121,8 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
     the coarse mesh that the 1 m mesh leaves in 73-85 iterations instead of 39: 275 s against 146 s
     in the same quiet hour. (Later: 250.3 s against 384.4 s on the hill-climb, the same hour.)
     Projecting only the 1 m mesh's start on Panorama, from the unprojected 2 m solution: 34
-    iterations instead of 39, but the projection's 6 Newton steps took 14.5 s, 94.1 s in all, no
-    gain over the 39 iterations."""
+    iterations instead of 39, but the projection's 6 Newton steps took 14.5 s: 94.1 s in all, against
+    94.7 s for 38 iterations from an unprojected start the same hour."""
     w0 = tr.pack(guess)
     if not project or not solver.settings.project_start or not tr.model.vertical_states:
         return w0, None

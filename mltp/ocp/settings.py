@@ -36,10 +36,11 @@ class ObjectiveSettings:
     against 46.4354 s); with 1e-1: 25, +0.04 %. (MUMPS at its default ordering in these runs.)
 
     The penalty is per interval, as in the paper, so on a finer mesh the same weight holds a smooth
-    control less (its sum tends to w L (dU/ds)^2 ds) while it still damps a sawtooth as much. On the
-    hill-climb at 1 m the double-track took 132 iterations (97 s) after its 4 m mesh with 1e-2, 33
-    (28 s) with 2e-2 (sector time 50.2258 against 50.2055 s) and 29 with 4e-2; the 2e-2 solution then
-    took 72 more iterations to reach the 1e-2 optimum, so a weight homotopy does not pay. The
+    control less (its sum tends to w ds * integral of (dU/ds)^2 over s, ds the node spacing) while it
+    still damps a sawtooth as much. On the hill-climb at 1 m the double-track (its 4 m mesh, then
+    the 1 m one) took 40 + 132 iterations, 97 s, with 1e-2; 32 + 33, 28.5 s, with 2e-2 (sector time
+    50.2258 against 50.2055 s); 30 + 29 with 4e-2. The 2e-2 solution then took 72 more iterations to
+    reach the 1e-2 optimum, so a weight homotopy does not pay. The
     multibody's 1 m mesh from the same (1e-2) 2 m solution took 67 iterations with 2e-2 against 42,
     and with 2e-2 on every mesh the hill-climb's 1 m mesh was past 100, so 1e-2 stays the default.
     """
