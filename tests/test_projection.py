@@ -7,6 +7,7 @@ import dataclasses
 import casadi as ca
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import yaml
 from conftest import ROOT, TEST_SOLVER
 
@@ -88,3 +89,35 @@ def test_subsystem_of_a_legendre_mesh_includes_the_continuity_rows(case):
     k = 7
     block = A[k * 4 * n:(k + 1) * 4 * n]
     assert set(block.nonzero()[1]) <= set(range(k * 4 * n - n, (k + 1) * 4 * n))
+
+
+class _Scalar:
+    """A transcription of one interval with one state and no own collocation points (variables: the
+    state at node 0 and node 1; one collocation row), for a residual with a known Newton failure."""
+
+    n_variables = 2
+    lbw, ubw = np.full(2, -1e3), np.full(2, 1e3)
+
+    def state_variables(self):
+        return np.array([[0], [1]]), np.zeros((1, 0, 1), dtype=int)
+
+    def state_rows(self):
+        return np.zeros((1, 1, 1), dtype=int)
+
+
+def test_levenberg_marquardt_takes_over_where_no_fraction_of_newtons_step_helps():
+    """r(v) = arctan(v1 - 1) from v1 - 1 = 1000: Newton's step lands at -1.6e6 and every fraction of
+    it down to 1/256 still lands where |r| is larger (as on the hill-climb's 1 m mesh), so the damped
+    Newton method alone stops at once; the Levenberg-Marquardt steps must carry on to the root, with
+    the node-0 variable untouched."""
+    def jacobian(v, p):
+        x = v[1] - 1.0
+        return np.array([np.arctan(x)]), sp.csr_matrix(np.array([[0.0, 1.0 / (1.0 + x * x)]]))
+
+    w0 = np.array([5.0, 1001.0])
+    x0 = w0[1] - 1.0
+    newton = np.arctan(x0) * (1.0 + x0 * x0)
+    assert all(abs(np.arctan(x0 - newton / 2**k)) > np.arctan(x0) for k in range(9))
+    w, info = project_states(_Scalar(), w0, np.zeros(0), jacobian, (0,))
+    assert abs(w[1] - 1.0) < 1e-8 and info.residual_after < 1e-8 and info.residual_before == np.arctan(x0)
+    assert w[0] == 5.0 and 0 < info.iterations < 30

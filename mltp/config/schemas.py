@@ -327,8 +327,9 @@ class Solver(_Schema):
     project_multibody_start: bool = _f(
         "before each multibody solve from the mapped double-track or a resampled coarser solution, re-solve the "
         "start's vertical states (chassis height, pitch, roll, their rates, suspension travels and rates) on their "
-        "collocation equations (Newton); on the shipped hill-climb 2.5 x fewer iterations, on Mount Panorama a "
-        "slower path (README) [-]", default=False)
+        "collocation equations (Newton, safeguarded by Levenberg-Marquardt); on the shipped hill-climb its 2 m "
+        "level takes 36-51 iterations instead of 110-114, on Mount Panorama a slower path (README) [-]",
+        default=False)
     threads: int = _f("threads for the mapped derivative evaluations [-]", default=2, ge=1, le=64)
     compile: bool = _f(
         "compile the per-interval derivatives with the C compiler (cached in ~/.cache/mltp)", default=True

@@ -1,4 +1,4 @@
-"""Newton projection of a start onto the collocation equations of a subsystem of the states.
+"""Projection of a start onto the collocation equations of a subsystem of the states.
 
 A start mapped from the double-track (`mltp.ocp.model_mapping`) carries the planar motion well but
 balances the vertical states (chassis height, pitch, roll, their rates, the suspension travels and
@@ -10,18 +10,17 @@ With every other variable held, the collocation equations of a subset S of the s
 collocation point of every interval, form a square system in the values of S at the interval's own
 points and at its end node (node 0 stays as given: an open sector pins it). For the vertical
 subsystem that is an implicit (Radau) integration of the vertical dynamics under the given planar
-motion, solved for all intervals at once by a damped Newton method on the exact Jacobian rows.
+motion, solved for all intervals at once by Newton's method on the exact Jacobian rows, with a
+Levenberg-Marquardt safeguard (`project_states`).
 
-Measured with the projection of `VehicleModel.vertical_states` (IPOPT from the projected start),
-the 2 m multibody level from the mapped 1 m double-track: on the hill-climb the start's largest
-residual fell from 3.9e3 to 13 and IPOPT took 36 iterations (45 s) instead of 110, to the same
-objective (50.347826); on Mount Panorama s = 2000-4000 m 27 instead of 34, but to another optimum
-of that coarse mesh (46.468696 against 46.468348, a drift through the Esses), which made the 1 m
-mesh slower (see `mltp.pipeline.start_vector`, where it is a setting, off by default). Other
-subsets, same problems: the wheel states alone (travels and rates) left the chassis rows at 3.9e3
-and took 139 iterations on the hill-climb; heave and wheels (no pitch, roll) 89 on Panorama; the
-vertical states and the wheel speeds 36 on Panorama, into the same drift. The double-track's wheel
-speeds, projected on the 1 m hill-climb's start from its 4 m mesh: 181 iterations instead of 132.
+Why the safeguard: on the hill-climb's 1 m mesh, started from its 2 m solution resampled, the damped
+Newton method alone (the step halved up to 8 times until the residual fell) stopped at once. The
+start's largest residual, 995, sits in the suspension-rate and roll-rate rows at s = 1194-1210 m;
+there Newton's step was 9.5e3 in scaled units, alternating in sign from point to point, and no
+fraction of it down to 1/256 lowered the residual, so IPOPT started from the unprojected point and
+took 87 iterations (243 s). Levenberg-Marquardt then took 15 iterations (20-23 s) to 1e-8, leaving
+8.0 as the start's largest residual, and IPOPT took 38 iterations (98 s) to the same objective
+(50.142945; `/tmp` scripts, one run each, on a machine where the hill-climb's 2 m level takes 51).
 """
 from __future__ import annotations
 
@@ -57,40 +56,68 @@ def subsystem_indices(tr: Transcription, states: tuple[int, ...]) -> tuple[np.nd
     return tr.state_rows()[:, :, S].ravel(), cols.ravel()
 
 
+#: Levenberg-Marquardt damping (`project_states`): its first value as a fraction of the largest
+#: diagonal entry of A^T A, and its factors after a step taken and after a step rejected
+LM_START = 1e-3
+LM_DECREASE = 5.0
+LM_INCREASE = 10.0
+
+
 def project_states(tr: Transcription, w: np.ndarray, p: np.ndarray, jacobian: Jacobian,
-                   states: tuple[int, ...], max_iter: int = 12, tol: float = 1e-8,
-                   max_halvings: int = 8) -> tuple[np.ndarray, Projection]:
-    """w with the variables of `states` re-solved so that their collocation equations hold (to `tol`,
-    the largest scaled residual) with every other variable of w held. Damped Newton: each step is
-    clipped to the variable bounds and halved (up to `max_halvings` times) until the residual's
-    2-norm decreases; without such a step the iteration stops where it is (on the demo's unresolved
-    7 m mesh full steps drove the residual from 43 to 6e3). Returns the iterate and how it went."""
+                   states: tuple[int, ...], max_iter: int = 30, tol: float = 1e-8, max_halvings: int = 8,
+                   max_rejections: int = 10) -> tuple[np.ndarray, Projection]:
+    """w with the variables of `states` re-solved so that their collocation equations r = 0 hold (to
+    `tol`, the largest scaled residual) with every other variable of w held, on the exact Jacobian
+    rows A of the subsystem. Each step is clipped to the variable bounds and taken when it lowers the
+    residual's 2-norm. Damped Newton first: Newton's step A dv = -r, halved up to `max_halvings`
+    times (on the demo's unresolved 7 m mesh full steps drove the residual from 43 to 6e3). Where no
+    fraction of it helps, Levenberg-Marquardt (Nocedal and Wright, Numerical Optimization, 2nd ed.,
+    sec. 10.3) for the remaining iterations: (A^T A + lambda I) dv = -A^T r, lambda starting at
+    LM_START times the largest diagonal entry of A^T A, divided by LM_DECREASE after each step taken
+    and multiplied by LM_INCREASE after each rejected one; after `max_rejections` rejections in a row
+    the iteration stops where it is. Returns the iterate and how it went."""
     rows, cols = subsystem_indices(tr, states)
+    lo, hi = tr.lbw[cols], tr.ubw[cols]
 
     def residual_at(v):
         g, J = jacobian(v, p)
         r = np.asarray(g, dtype=float).ravel()[rows]
-        return (r, J) if np.all(np.isfinite(r)) else (None, None)
+        return (r, sp.csr_matrix(J)[rows][:, cols].tocsc()) if np.all(np.isfinite(r)) else (None, None)
+
+    def lowers(step, norm):
+        """The clipped trial point of `step` and its residual, or None where it does not lower `norm`."""
+        if not np.all(np.isfinite(step)):
+            return None
+        trial = current.copy()
+        trial[cols] = np.clip(current[cols] - step, lo, hi)
+        r_trial, A_trial = residual_at(trial)
+        return (trial, r_trial, A_trial) if r_trial is not None and np.linalg.norm(r_trial) < norm else None
 
     current = np.array(w, dtype=float)
-    r, J = residual_at(current)
+    r, A = residual_at(current)
     if r is None:
         return current, Projection(0, np.inf, np.inf)
-    before, iterations = float(np.abs(r).max()), 0
+    before, iterations, damping = float(np.abs(r).max()), 0, 0.0
     while iterations < max_iter and np.abs(r).max() >= tol:
-        step = spl.spsolve(sp.csr_matrix(J)[rows][:, cols].tocsc(), r)
-        if not np.all(np.isfinite(step)):
+        norm, taken = np.linalg.norm(r), None
+        if damping == 0.0:
+            newton = spl.spsolve(A, r)
+            for halving in range(max_halvings + 1):
+                taken = lowers(0.5**halving * newton, norm)
+                if taken is not None:
+                    break
+        if taken is None:
+            normal, gradient = (A.T @ A).tocsc(), A.T @ r
+            damping = damping or LM_START * float(normal.diagonal().max())
+            identity = sp.identity(len(cols), format="csc")
+            for _ in range(max_rejections):
+                taken = lowers(spl.spsolve(normal + damping * identity, gradient), norm)
+                if taken is not None:
+                    damping /= LM_DECREASE
+                    break
+                damping *= LM_INCREASE
+        if taken is None:
             break
-        norm, alpha, accepted = np.linalg.norm(r), 1.0, False
-        for _ in range(max_halvings + 1):
-            trial = current.copy()
-            trial[cols] = np.clip(current[cols] - alpha * step, tr.lbw[cols], tr.ubw[cols])
-            r_trial, J_trial = residual_at(trial)
-            if r_trial is not None and np.linalg.norm(r_trial) < norm:
-                current, r, J, accepted = trial, r_trial, J_trial, True
-                break
-            alpha *= 0.5
-        if not accepted:
-            break
+        current, r, A = taken
         iterations += 1
     return current, Projection(iterations, before, float(np.abs(r).max()))
