@@ -133,6 +133,12 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         # (mumps_permuting_scaling = 0) 12.1 s (of 3), but end to end that changed the iterates enough to
         # take the Panorama 2 m level 53 iterations instead of 35 (184 s against 159 s in all, the same
         # hour) and the hill-climb's 2 m level past 150 instead of 110, so it is left at MUMPS's choice.
+        # MKL PARDISO instead (PyPI `mkl`, loaded through IPOPT's `pardisolib` by a shim to the
+        # pardiso-project calling convention, not kept): 0.42-0.68 s per numerical factorization of the
+        # hill-climb's 1 m KKT pattern (310,957 rows, 21-26 M factor entries), but 26-53 perturbed pivots
+        # each time despite its matching and scaling, and on the demo's KKT matrices wrong inertia and
+        # back-solves with relative residuals up to 91; IPOPT with it stopped on the demo's coarse mesh
+        # after 3,164 iterations (Invalid_Number_Detected).
         opts["ipopt.mumps_pivot_order"] = 6
         opts["ipopt.mumps_pivtol"] = 1e-3
     if start != "cold":
