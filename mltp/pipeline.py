@@ -126,11 +126,12 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
     iterations instead of 39, but the projection's 6 Newton steps took 14.5 s: 94.1 s in all, against
     94.7 s for 38 iterations from an unprojected start the same hour. With the Levenberg-Marquardt
     safeguard (on another machine, where the same code takes other paths): the hill-climb with the
-    setting 312 s against 408 s before it (2 m level 51 iterations both times; the 1 m start's
+    setting 295 s against 408 s before it (2 m level 51 iterations both times; the 1 m start's
     projection, which had stopped at once, 15 iterations, and the 1 m mesh 38 iterations instead of
     87); projecting only the hill-climb's 1 m start, after an unprojected 2 m level (114 iterations,
-    168 s), left the 1 m mesh past 50 iterations; only Panorama's 1 m start: 36 iterations instead of
-    42, but 30 projection iterations (58 s, to 3e-2) against the 24 s saved."""
+    168 s), left the 1 m mesh past 50 iterations; only Panorama's 1 m start (with a variant that went
+    to Levenberg-Marquardt after one rejected full Newton step): 36 iterations instead of 42, but 30
+    projection iterations (about 55 s, to 3e-2) against the 24 s saved."""
     w0 = tr.pack(guess)
     if not project or not solver.settings.project_start or not tr.model.vertical_states:
         return w0, None

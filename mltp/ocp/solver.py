@@ -227,7 +227,12 @@ class Solver:
         (a solution of the same model on a coarser mesh) the start is pushed RESAMPLED_BOUND_PUSH into
         its bounds, primal and dual."""
         pb = self.problem
-        start = "warm" if lam_g0 is not None else ("resampled" if resampled else "primal") if primal_warm else "cold"
+        if lam_g0 is not None:
+            start = "warm"
+        elif primal_warm:
+            start = "resampled" if resampled else "primal"
+        else:
+            start = "cold"
         if start in ("primal", "resampled"):
             lam_g0 = np.zeros(len(pb.lbg))
         solver, callback, forward = self._instance(start)
