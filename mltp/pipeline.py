@@ -4,7 +4,7 @@ The double-track NLP is solved on the configured track-frame mesh. With `solver.
 (the default; meshes of COARSE_FACTOR * COARSE_MIN_INTERVALS intervals or more) a mesh with a
 quarter of the intervals is solved first from the quasi-steady guess, and its solution, resampled
 in arc length, starts the fine mesh as a primal warm start pushed 1e-2 into its bounds
-(`mltp.ocp.solver.RESAMPLED_BOUND_PUSH`, measured there). Measured before that push (one run each, the
+(`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there). Measured before that push (one run each, the
 same lap times to 1e-7 relative): Mount Panorama s = 2000-4000 m at 1 m, 91 coarse + 30 fine
 iterations, 35-38 s, against 64 iterations, 42 s cold; the hill-climb at 1.5 m, 51 + 30, 15 s
 against 61, 27 s; the short sector at 1.5 m, 32 + 40, 3.0 s against 87, 4.1 s. The fine mesh with
@@ -89,21 +89,21 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
-           primal_warm: bool = False, project: bool = False, resampled: bool = False) -> StageOutput:
+           primal_warm: bool = False, project: bool = False, pushed: bool = False) -> StageOutput:
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
     into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
     left the mapped double-track within 5 iterations (infeasibility 1 to 550) and were stopped in the
     restoration phase (`mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) after 16; the cold ones converged in
     12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count).
-    With `project`, the guess is projected first (`start_vector`); `resampled` (a coarser mesh's
-    solution of the same model) takes the primal start with `Solver.solve(resampled=True)`."""
+    With `project`, the guess is projected first (`start_vector`); `pushed` (a start some way from
+    this NLP's optimum) takes the primal start with `Solver.solve(pushed=True)`."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
     solver = Solver(tr, settings.solver)
     w0, projection = start_vector(tr, solver, guess, p, project)
     out, first_try = _solve_or_retry_cold(
-        lambda warm: solver.solve(w0, p, primal_warm=warm, resampled=resampled, progress=report), primal_warm)
+        lambda warm: solver.solve(w0, p, primal_warm=warm, pushed=pushed, progress=report), primal_warm)
     return StageOutput(tr, out, tr.unpack(out.w), first_try, projection)
 
 
@@ -174,7 +174,7 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
     else:
         guess = cold_trajectory(model, car, frames, col, v0)
     return _stage(model, car, frames, settings, guess, p, model.name, progress, primal_warm=primal_warm,
-                  resampled=primal_warm), info
+                  pushed=primal_warm), info
 
 
 def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dict[str, Channel]:
@@ -347,7 +347,10 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
     starts the coarsest mesh of `ladder_nodes`, and each solution, resampled, starts the mesh with
     twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
-    starts from the mapping.
+    starts from the mapping. Each level's start is pushed 1e-2 into its bounds, the fine mesh's
+    1e-6 (`mltp.ocp.solver.PUSHED_BOUND_PUSH`): `benchmarks/bench_aba.py` on a machine where the
+    unpushed ladder took Panorama's 2 m level 90 iterations and the hill-climb's 61 (341.6 and
+    586.2 s in all) took 53 and 58 pushed (273.9 and 392.9 s), the same optima.
 
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
     directly (`benchmarks/bench_aba.py`, two runs per track, the same iteration counts in both): on
@@ -377,7 +380,7 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
         else:
             guess = resample(traj, s, col, level.s, col)
         stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True,
-                       project=True)
+                       project=True, pushed=True)
         if traj is None:
             info.update({f"ladder_{k}": v for k, v in projection_attrs(stage.projection).items()})
         iterations.append(stage.out.iterations)

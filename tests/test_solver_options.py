@@ -22,9 +22,9 @@ def test_mumps_gets_the_qamd_ordering_and_a_raised_pivot_tolerance_that_a_config
     primal = ipopt_options(SolverSettings(), "primal")
     assert primal["ipopt.warm_start_init_point"] == "yes" and primal["ipopt.max_resto_iter"] == 10
     assert primal["ipopt.warm_start_bound_push"] == primal["ipopt.warm_start_mult_bound_push"] == 1e-6
-    resampled = ipopt_options(SolverSettings(), "resampled")
-    assert resampled["ipopt.warm_start_init_point"] == "yes" and resampled["ipopt.max_resto_iter"] == 10
-    assert all(resampled[f"ipopt.warm_start_{k}bound_push"] == 1e-2 for k in ("", "slack_", "mult_"))
+    pushed = ipopt_options(SolverSettings(), "pushed")
+    assert pushed["ipopt.warm_start_init_point"] == "yes" and pushed["ipopt.max_resto_iter"] == 10
+    assert all(pushed[f"ipopt.warm_start_{k}bound_push"] == 1e-2 for k in ("", "slack_", "mult_"))
     with pytest.raises(ValueError, match="start"):
         ipopt_options(SolverSettings(), "hot")
     own = ipopt_options(SolverSettings(extra_options={"mumps_pivot_order": 5, "mumps_pivtol": 1e-6}), "cold")

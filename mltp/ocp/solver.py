@@ -93,16 +93,23 @@ class _ProgressCallback(ca.Callback):
 #: IPOPT's starts: "cold" (barrier 0.1, the start pushed 1e-2 into its bounds, least-squares duals),
 #: "warm" (the given primal and dual point, barrier 1e-4), "primal" (the warm options with zero
 #: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`) and
-#: "resampled" (the primal options with the start pushed RESAMPLED_BOUND_PUSH into its bounds)
-STARTS = ("cold", "warm", "primal", "resampled")
+#: "pushed" (the primal options with the start pushed PUSHED_BOUND_PUSH into its bounds)
+STARTS = ("cold", "warm", "primal", "pushed")
 
-#: How far the "resampled" start (a model's own solution on a coarser mesh) is pushed into its bounds,
-#: for primal and dual variables alike (IPOPT's warm_start_*bound_push). The double-track's fine mesh
-#: from its 4 m continuation mesh, at 1 m, the same optimum each time (to 1e-7 relative): the
-#: hill-climb 141 iterations (76-80 s) with the primal start's 1e-6, 97 (50 s) with 1e-3, 75 (36 s)
-#: with 1e-2; Mount Panorama s = 2000-4000 m 31 (13.8 s), 82 (40 s) and 18 (8.1 s). The multibody's
-#: mapped and resampled starts keep 1e-6 (see `Solver.solve`).
-RESAMPLED_BOUND_PUSH = 1e-2
+#: How far the "pushed" start is pushed into its bounds, for primal and dual variables alike (IPOPT's
+#: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP:
+#: - the double-track's fine mesh from its 4 m continuation mesh, at 1 m, the same optimum each time
+#:   (to 1e-7 relative): the hill-climb 141 iterations (76-80 s) with the primal start's 1e-6, 97
+#:   (50 s) with 1e-3, 75 (36 s) with 1e-2; Mount Panorama s = 2000-4000 m 31 (13.8 s), 82 (40 s)
+#:   and 18 (8.1 s);
+#: - the multibody's coarse levels (`mltp.pipeline.multibody_start`): from the mapped double-track
+#:   on Panorama's 2 m level, 53 iterations instead of 90 (1e-6), the same optimum (46.468348), the
+#:   hill-climb's 58 instead of 61; at 1e-6 the first iterations crawl, alpha_pr 2e-4 to 3e-2, cut
+#:   by the fraction-to-the-boundary rule at variables that sit 1e-6 from their bounds.
+#: The multibody's fine mesh keeps 1e-6: its start resampled from the 2 m level, pushed, sent the
+#: hill-climb's 1 m mesh to an objective of 53.5 and a barrier of 10^1.5 in its first step, and it
+#: was still at inf_pr 29 after 80 iterations (288 s) when stopped; at 1e-6 it took 79 in all.
+PUSHED_BOUND_PUSH = 1e-2
 
 #: A primal start that falls into IPOPT's restoration phase has left its neighbourhood: on the closed
 #: skidpad lap of the multibody at N = 40 the mapped double-track did so at iteration 5 and spent 210
@@ -158,10 +165,10 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
             "ipopt.warm_start_slack_bound_push": 1e-6,
             "ipopt.warm_start_mult_bound_push": 1e-6,
         })
-    if start in ("primal", "resampled"):
+    if start in ("primal", "pushed"):
         opts["ipopt.max_resto_iter"] = PRIMAL_MAX_RESTO_ITER
-    if start == "resampled":
-        opts.update({f"ipopt.warm_start_{k}bound_push": RESAMPLED_BOUND_PUSH for k in ("", "slack_", "mult_")})
+    if start == "pushed":
+        opts.update({f"ipopt.warm_start_{k}bound_push": PUSHED_BOUND_PUSH for k in ("", "slack_", "mult_")})
     opts.update({f"ipopt.{k}": v for k, v in settings.extra_options.items()})
     return opts
 
@@ -213,7 +220,7 @@ class Solver:
         return self._instances[start]
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
-              lam_g0: np.ndarray | None = None, primal_warm: bool = False, resampled: bool = False,
+              lam_g0: np.ndarray | None = None, primal_warm: bool = False, pushed: bool = False,
               progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
         """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used.
 
@@ -223,17 +230,17 @@ class Solver:
         re-estimating the duals by least squares, whose large, wrong values needed Hessian
         regularisation of 1e3-1e4 and drove the barrier parameter up to 1e2 (measured on Mount
         Panorama at 5 m: 76 iterations instead of 497). Such a start stops after PRIMAL_MAX_RESTO_ITER
-        successive restoration iterations, for the caller to retry cold. With `resampled` as well
-        (a solution of the same model on a coarser mesh) the start is pushed RESAMPLED_BOUND_PUSH into
-        its bounds, primal and dual."""
+        successive restoration iterations, for the caller to retry cold. With `pushed` as well (a
+        start still some way from this NLP's optimum: a coarser mesh's solution or a mapped one) the
+        start is pushed PUSHED_BOUND_PUSH into its bounds, primal and dual."""
         pb = self.problem
         if lam_g0 is not None:
             start = "warm"
         elif primal_warm:
-            start = "resampled" if resampled else "primal"
+            start = "pushed" if pushed else "primal"
         else:
             start = "cold"
-        if start in ("primal", "resampled"):
+        if start in ("primal", "pushed"):
             lam_g0 = np.zeros(len(pb.lbg))
         solver, callback, forward = self._instance(start)
         callback.restart(pb.lbg, pb.ubg)
