@@ -347,10 +347,8 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
     starts the coarsest mesh of `ladder_nodes`, and each solution, resampled, starts the mesh with
     twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
-    starts from the mapping. Each level's start is pushed 1e-2 into its bounds, the fine mesh's
-    1e-6 (`mltp.ocp.solver.PUSHED_BOUND_PUSH`): `benchmarks/bench_aba.py` on a machine where the
-    unpushed ladder took Panorama's 2 m level 90 iterations and the hill-climb's 61 (341.6 and
-    586.2 s in all) took 53 and 58 pushed (273.9 and 392.9 s), the same optima.
+    starts from the mapping. Each level's start is pushed into its bounds, the fine mesh's is not
+    (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there).
 
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
     directly (`benchmarks/bench_aba.py`, two runs per track, the same iteration counts in both): on

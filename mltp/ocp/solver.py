@@ -104,11 +104,11 @@ STARTS = ("cold", "warm", "primal", "pushed")
 #:   and 18 (8.1 s);
 #: - the multibody's coarse levels (`mltp.pipeline.multibody_start`): from the mapped double-track
 #:   on Panorama's 2 m level, 53 iterations instead of 90 (1e-6), the same optimum (46.468348), the
-#:   hill-climb's 58 instead of 61; at 1e-6 the first iterations crawl, alpha_pr 2e-4 to 3e-2, cut
+#:   hill-climb's 58 instead of 61; at 1e-6 the first iterations crawl, alpha_pr 3e-5 to 4e-2, cut
 #:   by the fraction-to-the-boundary rule at variables that sit 1e-6 from their bounds.
 #: The multibody's fine mesh keeps 1e-6: its start resampled from the 2 m level, pushed, sent the
 #: hill-climb's 1 m mesh to an objective of 53.5 and a barrier of 10^1.5 in its first step, and it
-#: was still at inf_pr 29 after 80 iterations (288 s) when stopped; at 1e-6 it took 79 in all.
+#: was still at inf_pr 29 after 75 iterations (288 s), stopped soon after; at 1e-6 it took 79 in all.
 PUSHED_BOUND_PUSH = 1e-2
 
 #: A primal start that falls into IPOPT's restoration phase has left its neighbourhood: on the closed
