@@ -49,12 +49,33 @@ def compile_flags(cc: str) -> tuple[tuple[str, ...], str]:
     return HOST_FLAGS, probe.stdout
 
 
+def compile_library(name: str, source: Path, libraries: tuple[str, ...] = ()) -> Path | None:
+    """The shared object built from the C file `source` with this host's flags and linked against
+    `libraries` (linker arguments) and libm, cached under `cache_dir()` by the SHA-256 of the source,
+    the flags, the host and `libraries`; None without a C compiler. The build is moved into place
+    atomically: a concurrent process sees all or nothing."""
+    cc = compiler()
+    if cc is None:
+        return None
+    folder = cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    flags, host = compile_flags(cc)
+    key = source.read_bytes() + " ".join(flags + LINK_FLAGS).encode() + host.encode() + " ".join(libraries).encode()
+    library = folder / f"{name}_{hashlib.sha256(key).hexdigest()[:24]}.so"
+    if not library.exists():
+        with tempfile.TemporaryDirectory(dir=folder) as tmp:
+            partial = Path(tmp, library.name)
+            subprocess.run([cc, *flags, *LINK_FLAGS, str(source), "-o", str(partial), *libraries, "-lm"],
+                           check=True, capture_output=True)
+            os.replace(partial, library)
+    return library
+
+
 def compile_function(fn: ca.Function, reverse: bool = False) -> ca.Function:
     """`fn` as a compiled external Function (same inputs and outputs), or `fn` itself if no compiler.
     With `reverse`, its first-order reverse derivative is compiled into the same library (casadi's
     `adj1_` naming, which `casadi.external` finds), so that the external can be differentiated once."""
-    cc = compiler()
-    if cc is None:
+    if compiler() is None:
         return fn
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
@@ -64,14 +85,5 @@ def compile_function(fn: ca.Function, reverse: bool = False) -> ca.Function:
         if reverse:
             gen.add(fn.reverse(1))
         gen.generate(tmp + os.sep)
-        source = Path(tmp, f"{fn.name()}.c")
-        flags, host = compile_flags(cc)
-        key = source.read_bytes() + " ".join(flags + LINK_FLAGS).encode() + host.encode()
-        digest = hashlib.sha256(key).hexdigest()[:24]
-        library = folder / f"{fn.name()}_{digest}.so"
-        if not library.exists():
-            partial = Path(tmp, library.name)
-            subprocess.run([cc, *flags, *LINK_FLAGS, str(source), "-o", str(partial), "-lm"], check=True,
-                           capture_output=True)
-            os.replace(partial, library)  # atomic: a concurrent process sees all or nothing
+        library = compile_library(fn.name(), Path(tmp, f"{fn.name()}.c"))
     return ca.external(fn.name(), str(library))

@@ -6,6 +6,9 @@
   multibody at 1 m on Mount Panorama two thirds of the CPU time of the KKT solves was system time.
 - casadi's own OpenBLAS (which MUMPS calls; numpy has its own) runs on one thread. The fronts of
   the collocation KKT matrices are a few hundred rows, too small for a second thread to pay.
+- MUMPS's dense kernels run on scipy's OpenBLAS, built for this CPU, instead of casadi's, built
+  for CORE2 (`mltp.ocp.mumps_blas`; the KKT solves of the hill-climb's 1 m multibody about 19 %
+  faster).
 
 Measured on that problem (10 IPOPT iterations from the 2 m level's solution, 2 cores, three runs
 each, medians): KKT wall 17.6 s unchanged, 14.2 s with the malloc setting, 12.5 s with both; the
@@ -27,6 +30,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from mltp.ocp.mumps_blas import route
+
 M_TRIM_THRESHOLD = -1  # glibc's mallopt parameter numbers (malloc.h)
 M_MMAP_MAX = -4
 TRIM_THRESHOLD = 2**31 - 1  # bytes of free heap top kept instead of being returned to the system
@@ -36,10 +41,12 @@ _applied: dict | None = None
 
 def tune_process() -> dict:
     """Apply the settings (once per process); returns what holds: {"malloc_keeps_memory": bool,
-    "openblas_threads": int, or None where casadi has no OpenBLAS of its own}."""
+    "openblas_threads": int, or None where casadi has no OpenBLAS of its own, "mumps_blas": the
+    OpenBLAS core of MUMPS's dense kernels where they run on scipy's, else None}."""
     global _applied
     if _applied is None:
-        _applied = {"malloc_keeps_memory": _keep_freed_memory(), "openblas_threads": _openblas_threads()}
+        _applied = {"malloc_keeps_memory": _keep_freed_memory(), "openblas_threads": _openblas_threads(),
+                    "mumps_blas": route()}
     return dict(_applied)
 
 
