@@ -147,19 +147,23 @@ def _local_defects(path, N: int) -> np.ndarray:
 
 
 @pytest.mark.slow
-def test_projected_start_reaches_the_same_optimum(aba_results, tmp_path):
+def test_projected_start_reaches_the_same_optimum(tmp_path):
     """`solver.project_multibody_start`: the mapped start's vertical states re-solved on their
-    collocation equations (`mltp.ocp.projection`) before the multibody solve, at N = 80 on the demo.
-    The result records the projection, and the solve ends where the default start's does (measured:
-    the largest residual 106 -> 3e-10 in 8 Newton steps, then 45 IPOPT iterations against 65,
-    9.1886997 s both)."""
-    out = tmp_path / "projected.h5"
-    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
-                    "--set", "solver.project_multibody_start=true")
-    assert result.exit_code == 0, result.output
-    with h5py.File(out) as f, h5py.File(aba_results[80]) as g:
+    collocation equations (`mltp.ocp.projection`) before the multibody solve, at N = 80 on the demo
+    with its curvature placement. The result records the projection, and the solve ends where the
+    default start's does (measured: 26 IPOPT iterations against 33, 8.8129416 s both). On the uniform
+    N = 80 mesh (3.6 m, which does not resolve the vertical dynamics) the two starts reached
+    different local optima with the 25 N m torque split, 9.2009 against 9.1900 s (at 5 N m they had
+    agreed, 9.1886997 s), and at N = 100 8.88485 against 8.88427 s."""
+    out = {}
+    for flag in ("false", "true"):
+        out[flag] = tmp_path / f"projected_{flag}.h5"
+        result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out[flag], "--quiet",
+                        "--set", f"solver.project_multibody_start={flag}")
+        assert result.exit_code == 0, result.output
+    with h5py.File(out["true"]) as f, h5py.File(out["false"]) as g:
         projected, default = f["aba"].attrs, g["aba"].attrs
-        assert projected["status"] == "converged"
+        assert projected["status"] == default["status"] == "converged"
         assert projected["start_residual"] > 1.0 > 1e-8 > projected["start_residual_projected"]
         assert projected["start_projection_iterations"] > 0
         assert "start_residual" not in default  # off by default

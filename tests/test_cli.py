@@ -80,11 +80,14 @@ def test_warm_start_from_file_converges_fast(demo60, tmp_path):
         assert abs(f["dt"].attrs["lap_time_s"] - g["dt"].attrs["lap_time_s"]) < 1e-5
 
 
-def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum_faster(tmp_path):
+def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum(tmp_path):
     """The demo as shipped (1.5 m, 194 intervals): with continuation (the default) its 48-interval
     mesh is solved first and starts the fine mesh (primal warm start); the fine mesh reaches the
-    optimum of the cold start in fewer iterations (measured 8.853520 s both, 40 fine iterations after
-    the coarse mesh's 32, against 87)."""
+    optimum of the cold start. Whether that is faster depends on the track, so it is measured, not
+    asserted: with the 5 N m torque split 40 fine iterations after the coarse mesh's 32, against 87
+    cold; with 25 N m (`double_track.TORQUE_SPLIT_EPS`) 56 against 29 here, but at 1 m on Panorama
+    s = 2000-4000 m 49 + 18 iterations, 19 s, against 116, 91 s, and on the hill-climb 51 + 79,
+    61 s, against 124, 87 s."""
     paths = {}
     for flag in ("true", "false"):
         paths[flag] = tmp_path / f"continuation_{flag}.h5"
@@ -96,7 +99,7 @@ def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum_f
         assert cold["coarse_nodes"] == 0 and ladder["nodes"] == cold["nodes"] == 195
         assert "first_try_status" not in ladder
         assert ladder["lap_time_s"] == pytest.approx(cold["lap_time_s"], rel=1e-6)
-        assert ladder["iterations"] < cold["iterations"]
+        assert ladder["coarse_iterations"] > 0
 
 
 @pytest.mark.parametrize("override, key", [

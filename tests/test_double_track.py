@@ -153,10 +153,13 @@ def test_skidpad_steady_state(car):
 def test_power_limited_straight(car):
     """600 m straight, start at v_top = (2 P / (rho cd A))^(1/3): the car can only hold full power.
 
-    The slip of the driven wheels costs power, T w = F v (1 + kappa), so the speed relaxes from v_top
-    towards v_eq with q v_eq^3 (1 + kappa(v_eq)) = P. Reference: the 1D quasi-steady model
-    m_eff v dv/ds = P / (v (1 + kappa(v))) - q v^2 (m_eff = m + 4 I_w / R^2), kappa from the pure-slip
-    Magic Formula at the rear loads (static + h X / l). Tolerance 0.2 % on the time: the free initial
+    The slip of the driven wheels costs power, T+ w = F v (1 + kappa), and so does the smoothed split
+    of eq. 18: T+ = (T + sqrt(T^2 + eps^2)) / 2 leaves T - T+ = -eps^2 / (4 T+) of brake torque, so the
+    net torque is T = T+ - eps^2 / (4 T+). The speed relaxes from v_top towards v_eq with
+    T(v_eq) = q v_eq^2 R and T+ w = P. Reference: the 1D quasi-steady model
+    m_eff v dv/ds = T / R - q v^2 (m_eff = m + 4 I_w / R^2) with T+ = P R / (v (1 + kappa(v))), kappa
+    from the pure-slip Magic Formula at the rear loads (static + h X / l) and the rear wheels' share
+    of T. Tolerance 0.2 % on the time: the free initial
     wheel speeds of the open start (see test_transcription) give the car up to ~1.5 kJ of wheel energy
     (0.5 % of its kinetic energy), which the 1D model lacks; collocation error on this smooth
     solution is far smaller.
@@ -170,15 +173,25 @@ def test_power_limited_straight(car):
     sol = solve_frames(model, c, frames, nodes_speed=v_top, start_n=0.0)
     assert sol.status == "converged"
 
+    eps, R = double_track.TORQUE_SPLIT_EPS, c.wheel_radius
+
+    def drive(T):  # T+ of the net torque T
+        return 0.5 * (T + math.sqrt(T * T + eps * eps))
+
     def kappa(v):
-        fx = 0.5 * q * v**2  # per rear wheel, steady: drive = drag
+        T = q * v**2 * R  # steady: net wheel torque = drag
+        fx = (0.5 * drive(T) + 0.5 * (1 - c.brake_balance) * (T - drive(T))) / R  # per rear wheel
         fz = 0.5 * (c.mass * G * c.a + c.cog_height * q * v**2) / c.wheelbase
         return brentq(lambda k: float(tyre.pure_longitudinal(c.tyre, fz, k, 0.0)) - fx, 0.0, 0.5)
 
-    v_eq = brentq(lambda v: q * v**3 * (1 + kappa(v)) - c.max_power, 0.9 * v_top, v_top)
+    def net_force(v):
+        t_drive = c.max_power * R / (v * (1 + kappa(v)))
+        return (t_drive - eps**2 / (4 * t_drive)) / R
+
+    v_eq = brentq(lambda v: net_force(v) - q * v**2, 0.9 * v_top, v_top)
     m_eff = c.mass + 4 * c.wheel_inertia / c.wheel_radius**2
-    ode = solve_ivp(lambda s, y: [(c.max_power / (y[0] * (1 + kappa(y[0]))) - q * y[0] ** 2) / (m_eff * y[0]),
-                                  1 / y[0]], (0.0, ribbon.length), [v_top, 0.0], rtol=1e-10, atol=1e-10)
+    ode = solve_ivp(lambda s, y: [(net_force(y[0]) - q * y[0] ** 2) / (m_eff * y[0]), 1 / y[0]],
+                    (0.0, ribbon.length), [v_top, 0.0], rtol=1e-10, atol=1e-10)
     t_ref = ode.y[1, -1]
     vx = sol.traj.x[:, 3]
     assert np.all(vx <= v_top + 1e-6) and vx[-1] == pytest.approx(ode.y[0, -1], abs=0.02)
