@@ -109,6 +109,8 @@ STARTS = ("cold", "warm", "primal", "pushed")
 #: The multibody's fine mesh keeps 1e-6: its start resampled from the 2 m level, pushed, sent the
 #: hill-climb's 1 m mesh to an objective of 53.5 and a barrier of 10^1.5 in its first step, and it
 #: was still at inf_pr 29 after 75 iterations (288 s), stopped soon after; at 1e-6 it took 79 in all.
+#: With the 25 N m torque split, from the same 2 m solutions: Panorama 48 iterations at 1e-6, 39 at
+#: 1e-2, 147 at 1e-4; the hill-climb 54 at 1e-6, 99 at 1e-2 (the same optima).
 PUSHED_BOUND_PUSH = 1e-2
 
 #: A primal start that falls into IPOPT's restoration phase has left its neighbourhood: on the closed
