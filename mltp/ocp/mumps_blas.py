@@ -25,7 +25,6 @@ nothing is routed.
 from __future__ import annotations
 
 import ctypes
-import functools
 import os
 import subprocess
 import tempfile
@@ -65,13 +64,14 @@ def shim_source() -> str:
     return "\n".join(lines) + "\n"
 
 
-def scipy_openblas() -> Path | None:
-    """scipy's bundled OpenBLAS if it exports every routine of ROUTINES under its `scipy_` names."""
+def scipy_openblas() -> tuple[Path, ctypes.CDLL] | None:
+    """scipy's bundled OpenBLAS (its path and the loaded library) if it exports every routine of
+    ROUTINES under its `scipy_` names."""
     folder = Path(scipy.__file__).resolve().parent.parent / "scipy.libs"
     for path in sorted(folder.glob("libscipy_openblas*.so*")):
         lib = ctypes.CDLL(str(path))
         if all(hasattr(lib, f"scipy_{name}_") for name in ROUTINES):
-            return path
+            return path, lib
     return None
 
 
@@ -88,17 +88,17 @@ def _mumps_loaded() -> bool:
 _shim: ctypes.CDLL | None = None
 
 
-@functools.lru_cache(maxsize=None)
 def route() -> str | None:
-    """Route MUMPS's dense kernels to scipy's OpenBLAS (once per process, before the first solve),
-    on one thread unless OPENBLAS_NUM_THREADS says otherwise. Returns the OpenBLAS core scipy's
+    """Route MUMPS's dense kernels to scipy's OpenBLAS (before the first solve; `tune_process` calls
+    it once per process), on one thread unless OPENBLAS_NUM_THREADS says otherwise. Returns the OpenBLAS core scipy's
     library runs (e.g. "SkylakeX"), or None where nothing was routed."""
     global _shim
     if os.environ.get(ENV) == "casadi" or os.uname().sysname != "Linux" or _mumps_loaded():
         return None
-    blas, mumps = scipy_openblas(), casadi_mumps()
-    if blas is None or mumps is None:
+    found, mumps = scipy_openblas(), casadi_mumps()
+    if found is None or mumps is None:
         return None
+    blas, lib = found
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
@@ -114,7 +114,6 @@ def route() -> str | None:
     _shim = ctypes.CDLL(str(shim), mode=ctypes.RTLD_GLOBAL)
     _shim.mltp_blas_calls.restype = ctypes.c_ulonglong
     ctypes.CDLL(str(mumps))
-    lib = ctypes.CDLL(str(blas))
     if "OPENBLAS_NUM_THREADS" not in os.environ:
         lib.scipy_openblas_set_num_threads(1)
     lib.scipy_openblas_get_corename.restype = ctypes.c_char_p

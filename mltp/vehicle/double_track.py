@@ -49,15 +49,16 @@ EXTRA_UNITS = ("m/s^2", "m/s^2") + ("N",) * 8 + ("-",) * 4 + ("rad",) * 4 + ("W"
 
 # [N m] smoothing of T+ = max(T, 0) (`wheel_torques`): smooth_positive's error, at most eps/2 at T = 0
 # (the rear axle driven with 12.5 N m against 12.5 N m of brake torque split by k_b), decays like
-# eps^2/(4 T) (0.6 N m of brake torque at 270 N m of drive). At 5 N m the bend was 0.004 wide in the
-# scaled control (scale 1,200 N m on the FSAE car): at a coasting point of Panorama's 2 m multibody
-# level (s = 1781 m) Newton's full steps jumped across it, T going +20, -12, +22, -12 N m, and the
-# level cycled for up to 140 iterations. At 25 N m, no cycle (`benchmarks/bench_aba.py`, MUMPS on
-# scipy's OpenBLAS, two runs per track with the same iteration counts): Panorama's 2 m level 45
-# iterations against 187, its double-track's coarse mesh 45-49 against 100; sector times 0.025-0.028 %
-# (13 ms) longer than at 5 N m. A split exact outside +-40 N m (a C2 quartic inside, about the same
-# peak curvature) kept the 5 N m optima but was slower, one run per track: Panorama's 2 m level 103
-# iterations against 45, the hill-climb's double-track 112 against 79 and its 2 m level 94 against 66.
+# eps^2/(4 T) (0.4 N m of brake torque at full power at 46 m/s, 400 N m). At 5 N m the bend was
+# 0.004 wide in the scaled control (scale 1,200 N m on the FSAE car): at a coasting point of
+# Panorama's 2 m multibody level (s = 1781 m) Newton's full steps jumped across it, T going +20, -12,
+# +22, -12 N m, and the level cycled for up to 140 iterations. At 25 N m, no cycle
+# (`benchmarks/bench_aba.py`, MUMPS on scipy's OpenBLAS, two runs per track with the same iteration
+# counts): Panorama's 2 m level 45 iterations against 187, its double-track's coarse mesh 49 against
+# 100; sector times 0.025-0.028 % (13 ms) longer than at 5 N m. A split exact outside +-40 N m (a C2
+# quartic inside, about the same peak curvature) kept the 5 N m optima but was slower, one run per
+# track: Panorama's 2 m level 103 iterations against 45, the hill-climb's double-track 112 against 79
+# and its 2 m level 94 against 66.
 TORQUE_SPLIT_EPS = 25.0
 FZ_EPS = 20.0  # [N] smoothing of the load fed to the tyre (error < 0.3 N above 400 N)
 
