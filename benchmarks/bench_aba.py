@@ -72,7 +72,7 @@ def _line(model, name, m, wall, start, kkt=""):
     print(f"BENCH model={model} track={name} nodes={m.nodes} variables={m.n_variables} "
           f"constraints={m.n_constraints} iterations={m.iterations} wall_s={wall:.1f} status={m.status} "
           f"start={start} lap_time_s={m.lap_time:.3f} final_s={a.get('stage_wall_s', float('nan')):.1f} "
-          f"eval_s={evals:.1f}{kkt}{_ladder(a)}", flush=True)
+          f"eval_s={evals:.1f}{kkt}{_ladder(a)}{_multipliers(a)}", flush=True)
 
 
 def _progress(stage: str, info) -> None:
@@ -81,6 +81,13 @@ def _progress(stage: str, info) -> None:
     if info.iteration % 25 == 0:
         print(f"  {stage}: iteration {info.iteration}, objective {info.objective:.4f}, "
               f"inf_pr {info.inf_pr:.1e}, {info.elapsed_s:.0f} s", file=sys.stderr, flush=True)
+
+
+def _multipliers(attrs) -> str:
+    """The final mesh's start multipliers (see `mltp.pipeline.start_multipliers`)."""
+    if "start_multipliers" not in attrs:
+        return ""
+    return f" multipliers={attrs['start_multipliers']} multiplier_ratio={attrs['start_multiplier_ratio']:.3g}"
 
 
 def _ladder(attrs) -> str:

@@ -3,8 +3,9 @@
 The double-track NLP is solved on the configured track-frame mesh. With `solver.continuation`
 (the default; meshes of COARSE_FACTOR * COARSE_MIN_INTERVALS intervals or more) a mesh with a
 quarter of the intervals is solved first from the quasi-steady guess, and its solution, resampled
-in arc length, starts the fine mesh as a primal warm start pushed 1e-2 into its bounds
-(`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there). Measured before that push (one run each, the
+in arc length, starts the fine mesh: primal and dual where its multipliers, resampled too, are
+nearly stationary there (`start_multipliers`), else as a primal warm start pushed 1e-2 into its
+bounds (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there). Measured before that push (one run each, the
 same lap times to 1e-7 relative): Mount Panorama s = 2000-4000 m at 1 m, 91 coarse + 30 fine
 iterations, 35-38 s, against 64 iterations, 42 s cold; the hill-climb at 1.5 m, 51 + 30, 15 s
 against 61, 27 s; the short sector at 1.5 m, 32 + 40, 3.0 s against 87, 4.1 s. The fine mesh with
@@ -18,7 +19,9 @@ guess starts the configured mesh. `--warm-start FILE.h5` resamples an earlier so
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
 travel, wheel speeds) and solves the multibody NLP on the same mesh; both land in the result. On
 meshes finer than `solver.multibody_coarse_spacing_m` the mapping starts a coarser mesh and the
-multibody climbs a ladder of meshes, each with twice the intervals (`multibody_start`). With
+multibody climbs a ladder of meshes, each with twice the intervals (`multibody_start`), each mesh
+after the first started from the one before, primal and, where `start_multipliers` keeps them,
+dual. With
 `--warm-start FILE.h5` the double-track starts from the file's /dt and the multibody from its /aba
 when the file has one on the same mesh (else from the mapping).
 """
@@ -42,7 +45,7 @@ from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
 from mltp.ocp.solver import CONVERGED, IterationInfo, Solver, SolverOutput
 from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
-from mltp.ocp.warmstart import cold_trajectory, resample
+from mltp.ocp.warmstart import cold_trajectory, resample, resample_multipliers
 from mltp.results.h5io import read_trajectory
 from mltp.results.result import Channel, ModelResult, SolveResult
 from mltp.track.frames import TrackFrames
@@ -70,6 +73,7 @@ class StageOutput:
     traj: Trajectory
     first_try: tuple[str, int] | None = None  # (status, iterations) of a failed first try (`_stage`)
     projection: Projection | None = None  # of a start not solved on this mesh (`start_vector`)
+    dual_start: dict | None = None  # the multipliers resampled from another mesh (`start_multipliers`)
 
 
 def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
@@ -89,7 +93,8 @@ def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settin
 
 
 def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
-           primal_warm: bool = False, project: bool = False, pushed: bool = False) -> StageOutput:
+           primal_warm: bool = False, project: bool = False, pushed: bool = False,
+           source: StageOutput | None = None) -> StageOutput:
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
     into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
@@ -97,14 +102,56 @@ def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progr
     restoration phase (`mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) after 16; the cold ones converged in
     12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count).
     With `project`, the guess is projected first (`start_vector`); `pushed` (a start some way from
-    this NLP's optimum) takes the primal start with `Solver.solve(pushed=True)`."""
+    this NLP's optimum) takes the primal start with `Solver.solve(pushed=True)`. `source`, the stage
+    on another mesh that `guess` was resampled from, may start the multipliers too (`start_multipliers`)."""
     tr = _transcribe(model, car, frames, settings)
     report = None if progress is None else (lambda info: progress(stage, info))
     solver = Solver(tr, settings.solver)
     w0, projection = start_vector(tr, solver, guess, p, project)
-    out, first_try = _solve_or_retry_cold(
-        lambda warm: solver.solve(w0, p, primal_warm=warm, pushed=pushed, progress=report), primal_warm)
-    return StageOutput(tr, out, tr.unpack(out.w), first_try, projection)
+    duals, dual_start = start_multipliers(tr, solver, w0, p, source) if primal_warm else (None, None)
+    out, first_try = _solve_or_retry_cold(_solve_from(solver, w0, p, duals, pushed, report), primal_warm)
+    return StageOutput(tr, out, tr.unpack(out.w), first_try, projection, dual_start)
+
+
+def _solve_from(solver: Solver, w0: np.ndarray, p: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None,
+                pushed: bool, report) -> Callable[[bool], SolverOutput]:
+    """`solve_once(warm)` for `_solve_or_retry_cold`: a warm try starts from w0 and `duals` (lam_w,
+    lam_g) where given, else primal only; the other try is the cold start."""
+    def solve_once(warm: bool) -> SolverOutput:
+        if warm and duals is not None:
+            return solver.solve(w0, p, lam_w0=duals[0], lam_g0=duals[1], progress=report)
+        return solver.solve(w0, p, primal_warm=warm, pushed=pushed, progress=report)
+    return solve_once
+
+
+#: `start_multipliers` keeps the resampled multipliers when their Lagrangian gradient at the start is
+#: at most this many times the objective's (the zero multipliers')
+DUAL_START_RATIO = 10.0
+
+
+def start_multipliers(tr: Transcription, solver: Solver, w0: np.ndarray, p: np.ndarray,
+                      source: StageOutput | None) -> tuple[tuple[np.ndarray, np.ndarray] | None, dict | None]:
+    """The multipliers of `source` (a solution on another mesh) resampled onto `tr`
+    (`mltp.ocp.warmstart.resample_multipliers`) for a warm start (`Solver.solve` with lam_g0), if
+    they are nearly stationary at w0; else None (the primal start keeps zero multipliers). Returns
+    them and the facts: the ratio of the two Lagrangian gradients and whether they were kept.
+
+    Measured from the 2 m level's solution at 1 m (the resampled multipliers against zero ones):
+    Mount Panorama s = 2000-4000 m, ratio 4.8, 35 iterations instead of 48 (the same optimum,
+    46.48962); the hill-climb, ratio 76 (the chassis position's multipliers alternate in sign within
+    the intervals at s = 1196-1210 m, where node rows pin the position to the planes {S_k}: the
+    interpolation does not keep that), and IPOPT with them needed Hessian regularization of 1e0-1e2
+    and raised the barrier to 1e-2 in its first 16 iterations (stopped); with zero multipliers 54.
+    The double-track's fine mesh from its quarter mesh at 1 m: Panorama 18 iterations both ways,
+    the hill-climb 63 instead of 79 (28.0 s against 40.6 s)."""
+    if source is None:
+        return None, None
+    lam_w, lam_g = resample_multipliers(source.tr, source.out.lam_w, source.out.lam_g, tr)
+    zero = solver.stationarity(w0, p, np.zeros_like(lam_w), np.zeros_like(lam_g))
+    ratio = solver.stationarity(w0, p, lam_w, lam_g) / max(zero, 1e-300)
+    kept = ratio <= DUAL_START_RATIO
+    return ((lam_w, lam_g) if kept else None), {"start_multipliers": "resampled" if kept else "zero",
+                                                "start_multiplier_ratio": ratio}
 
 
 def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.ndarray,
@@ -157,6 +204,7 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
     info = {"coarse_iterations": 0, "coarse_nodes": 0}
     v0 = settings.start.speed
     primal_warm = False
+    coarse = None
     if warm is not None:
         traj, s_old, col_old = warm
         guess = resample(traj, s_old, col_old, frames.s, col)
@@ -174,7 +222,7 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
     else:
         guess = cold_trajectory(model, car, frames, col, v0)
     return _stage(model, car, frames, settings, guess, p, model.name, progress, primal_warm=primal_warm,
-                  pushed=primal_warm), info
+                  pushed=primal_warm, source=coarse), info
 
 
 def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dict[str, Channel]:
@@ -226,7 +274,7 @@ def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info:
         channels=node_channels(model, stage, p),
         sensitivities=dict(sensitivities or {}),
         attrs={"objective": stage.out.objective, "stage_wall_s": stage.out.wall_s, **info, **_first_try_attrs(stage),
-               **projection_attrs(stage.projection),
+               **projection_attrs(stage.projection), **(stage.dual_start or {}),
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
@@ -339,8 +387,10 @@ def ladder_nodes(n_intervals: int, length: float, coarse_spacing: float | None) 
 
 
 def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_traj: Trajectory,
-                    aba: VehicleModel, p: np.ndarray, progress: Progress | None) -> tuple[Trajectory, dict]:
-    """The multibody's start on `frames` from the double-track solution there, and facts about it.
+                    aba: VehicleModel, p: np.ndarray,
+                    progress: Progress | None) -> tuple[Trajectory, dict, StageOutput | None]:
+    """The multibody's start on `frames` from the double-track solution there, facts about it, and
+    the last level solved (whose multipliers may start the fine mesh: `start_multipliers`).
 
     Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
     NLP: at 1.0 m on Mount Panorama it did not converge in an hour, and with today's rate weights and
@@ -369,7 +419,7 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     levels = ladder_nodes(frames.n_intervals, float(frames.s[-1] - frames.s[0]),
                           settings.solver.multibody_coarse_spacing)
     info = {"coarse_iterations": 0, "coarse_nodes": 0}
-    traj = s = None
+    traj = s = last = None
     iterations = []
     for n in levels[:-1]:
         level = mesh_frames(run, nodes=n)
@@ -378,7 +428,7 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
         else:
             guess = resample(traj, s, col, level.s, col)
         stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True,
-                       project=True, pushed=True)
+                       project=True, pushed=True, source=last)
         if traj is None:
             info.update({f"ladder_{k}": v for k, v in projection_attrs(stage.projection).items()})
         iterations.append(stage.out.iterations)
@@ -386,11 +436,11 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
                     ladder_nodes=np.array(levels[:len(iterations)]) + 1, ladder_iterations=np.array(iterations),
                     ladder_status=stage.out.status)
         if not stage.out.converged:
-            return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
-        traj, s = stage.traj, level.s
+            return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info, None
+        traj, s, last = stage.traj, level.s, stage
     if traj is None:
-        return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info
-    return resample(traj, s, col, frames.s, col), info
+        return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info, None
+    return resample(traj, s, col, frames.s, col), info, last
 
 
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:
@@ -410,11 +460,11 @@ def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
         traj, s_old, col_old = earlier
         col = collocation(settings.mesh.scheme, settings.mesh.degree)
         guess = resample(traj, s_old, col_old, frames.s, col)  # the identity on the same mesh and scheme
-        info = {"coarse_iterations": 0, "coarse_nodes": 0}
+        info, source = {"coarse_iterations": 0, "coarse_nodes": 0}, None
     else:
-        guess, info = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
+        guess, info, source = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
     return _stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True,
-                  project=earlier is None), info
+                  project=earlier is None, source=source), info
 
 
 def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,
@@ -515,7 +565,7 @@ class CaseSolver:
         for name, kept in self.nlps.items():
             t0 = time.perf_counter()
             report = None if progress is None else (lambda it, name=name: progress(name, it))
-            info, projection = {"coarse_iterations": 0, "coarse_nodes": 0}, None
+            info, projection, level, dual_start = {"coarse_iterations": 0, "coarse_nodes": 0}, None, None, None
             if warm is not None and name in warm:
                 start = warm[name]
                 out = kept.solver.solve(start.w, p, lam_w0=start.lam_w, lam_g0=start.lam_g, progress=report)
@@ -526,15 +576,16 @@ class CaseSolver:
                     traj, s_old, col_old = guess[name]
                     trajectory = resample(traj, s_old, col_old, self.frames.s, self.colloc)
                 elif name == "aba":
-                    trajectory, info = multibody_start(run, self.frames, self.nlps["dt"].model, dt_traj,
-                                                       kept.model, p, progress)
+                    trajectory, info, level = multibody_start(run, self.frames, self.nlps["dt"].model, dt_traj,
+                                                              kept.model, p, progress)
                 else:
                     trajectory = cold_trajectory(kept.model, run.car, self.frames, self.colloc,
                                                  self.settings.start.speed)
                 w0, projection = start_vector(kept.tr, kept.solver, trajectory, p, project=mapped)
+                duals, dual_start = start_multipliers(kept.tr, kept.solver, w0, p, level)
                 out, first_try = _solve_or_retry_cold(
-                    lambda warm: kept.solver.solve(w0, p, primal_warm=warm, progress=report), name == "aba")
-            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try, projection)
+                    _solve_from(kept.solver, w0, p, duals, False, report), name == "aba")
+            stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try, projection, dual_start)
             if name == "dt":
                 dt_traj = stage.traj
             sens = envelope_sensitivities(out.lam_p, run.run.sensitivities, kept.model.param_names)

@@ -193,6 +193,7 @@ class Solver:
         self._hess_lag = hess_lag
         self._nlp = problem.nlp  # with a transcription's g assembled from its (compiled) blocks
         self._instances: dict[str, tuple] = {}
+        self._grad_f: ca.Function | None = None
 
     def _derivatives(self) -> None:
         pb, st = self.problem, self.settings
@@ -207,6 +208,16 @@ class Solver:
         self._derivatives()
         g, J = self._jac_g(w, p)
         return np.asarray(g).ravel(), J.sparse()
+
+    def stationarity(self, w: np.ndarray, p: np.ndarray, lam_w: np.ndarray, lam_g: np.ndarray) -> float:
+        """The largest entry of the Lagrangian's gradient grad f + J^T lam_g + lam_w at w (casadi's
+        sign convention for the multipliers): how far a start's multipliers are from stationary."""
+        if self._grad_f is None:
+            nlp = self.problem.nlp
+            self._grad_f = ca.Function("grad_f", [nlp["x"], nlp["p"]], [ca.gradient(nlp["f"], nlp["x"])])
+        _, J = self.jacobian(w, p)
+        r = np.asarray(self._grad_f(w, p)).ravel() + J.T @ lam_g + lam_w
+        return float(np.max(np.abs(r), initial=0.0))
 
     def _instance(self, start: str):
         if start not in self._instances:

@@ -102,6 +102,15 @@ class Transcription:
         offsets = np.arange(d if self.colloc.ends_at_one else d + 1) * (nx + nz)
         return np.arange(N)[:, None, None] * n_int + offsets[None, :, None] + np.arange(nx)[None, None, :]
 
+    def row_counts(self) -> tuple[int, int, int]:
+        """Rows of g per interval (each point's collocation and DAE rows, point after point, then for
+        Legendre the continuity rows), per node, and a closed lap's periodicity rows (they come last)."""
+        nx, nz, nu, N, d, dc = self._dims()
+        n_int = d * (nx + nz) + (0 if self.colloc.ends_at_one else nx)
+        m = self.model
+        n_periodic = int(np.count_nonzero(m.periodic)) + int(m.lateral_periodic) if self.frames.closed else 0
+        return n_int, (self.n_constraints - n_int * N - n_periodic) // (N + 1), n_periodic
+
     def pack(self, traj: Trajectory) -> np.ndarray:
         """Physical trajectory -> scaled NLP vector."""
         nx, nz, nu, N, d, dc = self._dims()

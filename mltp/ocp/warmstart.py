@@ -1,6 +1,7 @@
-"""Initial trajectories for the NLP: from the quasi-steady guess, or resampled from a solution.
+"""Initial trajectories for the NLP: from the quasi-steady guess, or resampled from a solution, and
+a solution's multipliers resampled onto another mesh.
 
-Both work by interpolation in arc length: node k sits at s_k and collocation point j of interval k
+All work by interpolation in arc length: node k sits at s_k and collocation point j of interval k
 at about s_k + tau_j (s_{k+1} - s_k). Used for the cold start, for mesh continuation (coarse mesh
 solved first, fine mesh warm-started) and for `--warm-start FILE.h5`.
 """
@@ -10,7 +11,7 @@ import numpy as np
 
 from mltp.ocp.collocation import Collocation
 from mltp.ocp.guess import speed_profile
-from mltp.ocp.transcription import Trajectory
+from mltp.ocp.transcription import Trajectory, Transcription
 from mltp.track.frames import TrackFrames
 from mltp.vehicle.model import VehicleModel
 from mltp.vehicle.params import CarParams
@@ -73,3 +74,59 @@ def resample(traj: Trajectory, s_old: np.ndarray, col_old: Collocation, s_new: n
         u=_interp_columns(mid_new, mid_old, traj.u),
         h=np.interp(mid_new, mid_old, dt_ds) * np.diff(s_new),
     )
+
+
+def _per_point(s_new: np.ndarray, s_old: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """(N_old, d, m) values at the collocation points s_old (N_old, d) onto s_new (N_new, d), each
+    point index j from the old mesh's points j (their quadrature weights b_j differ)."""
+    out = np.zeros((s_new.shape[0],) + values.shape[1:])
+    for j in range(values.shape[1]):
+        out[:, j, :] = _interp_columns(s_new[:, j], s_old[:, j], values[:, j, :])
+    return out
+
+
+def resample_multipliers(tr_old: Transcription, lam_w: np.ndarray, lam_g: np.ndarray,
+                         tr_new: Transcription) -> tuple[np.ndarray, np.ndarray]:
+    """The multipliers of a solution on `tr_old` carried to `tr_new` (the same model and scheme,
+    another mesh), for IPOPT's dual warm start: interpolated in arc length like `resample` (point by
+    point index at the collocation points, nodes from nodes), then scaled by rho = h_new / h_old, the
+    ratio of the transcriptions' `h_scale` (the mean node spacing).
+
+    Why rho: the Lagrangian of the collocation equations (p'(tau_j) - h f_j) / (S h_scale) is a
+    quadrature of the costate's integral, so their multipliers tend to b_j * costate * S h_scale
+    (b_j the Radau/Legendre weight, the same on both meshes); a DAE row, a path constraint or a
+    bound at a point stands for about one interval's share of its multiplier density, hence h.
+    Left unscaled: the periodicity rows and the bounds of pinned variables (the start state), whose
+    multipliers are the costate itself. Measured on Mount Panorama's multibody, 2 m -> 1 m: a least-
+    squares factor between the 1 m optimum's collocation multipliers and these of 0.91-1.08 per
+    state, with relative errors of 1-46 % (the wheels' states the largest)."""
+    nx, nz, nu, No, d, dc = tr_old._dims()
+    Nn = tr_new.N
+    so, sn = tr_old.frames.s, tr_new.frames.s
+    pts_old, pts_new = collocation_arc_lengths(so, tr_old.colloc), collocation_arc_lengths(sn, tr_new.colloc)
+    mid_old, mid_new = 0.5 * (so[:-1] + so[1:]), 0.5 * (sn[:-1] + sn[1:])
+    sl = tr_old.slices
+
+    def block(v, name, shape):
+        return np.asarray(v[sl[name]]).reshape(shape)
+    lw = np.concatenate([
+        _interp_columns(sn, so, block(lam_w, "x", (No + 1, nx))).ravel(),
+        _per_point(pts_new[:, :dc], pts_old[:, :dc], block(lam_w, "xc", (No, dc, nx))).ravel(),
+        _per_point(pts_new, pts_old, block(lam_w, "zc", (No, d, nz))).ravel(),
+        _interp_columns(sn, so, block(lam_w, "zn", (No + 1, nz))).ravel(),
+        _interp_columns(mid_new, mid_old, block(lam_w, "u", (No, nu))).ravel(),
+        np.interp(mid_new, mid_old, np.asarray(lam_w[sl["h"]])),
+    ])
+    rho = tr_new.h_scale / tr_old.h_scale
+    lw[tr_new.lbw != tr_new.ubw] *= rho
+
+    n_int, n_nd, n_periodic = tr_old.row_counts()
+    rows = np.asarray(lam_g[:n_int * No]).reshape(No, n_int)
+    n_pt = d * (nx + nz)
+    parts = [_per_point(pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz)).reshape(Nn, n_pt)]
+    if n_int > n_pt:  # Legendre's continuity rows, at the interval's end
+        parts.append(_interp_columns(sn[1:], so[1:], rows[:, n_pt:]))
+    lg_int = np.hstack(parts).ravel()
+    lg_node = _interp_columns(sn, so, np.asarray(lam_g[n_int * No:n_int * No + n_nd * (No + 1)]).reshape(No + 1, n_nd))
+    periodic = np.asarray(lam_g[len(lam_g) - n_periodic:]) if n_periodic else np.zeros(0)
+    return lw, np.concatenate([rho * lg_int, rho * lg_node.ravel(), periodic])

@@ -1,0 +1,100 @@
+"""Multipliers carried from one mesh to another (`mltp.ocp.warmstart.resample_multipliers`) and the
+dual warm start built on them (`mltp.pipeline.start_multipliers`)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, TEST_SOLVER
+from mltp.config import load_track
+from mltp.ocp.collocation import collocation
+from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
+from mltp.ocp.solver import Solver
+from mltp.ocp.transcription import transcribe
+from mltp.ocp.warmstart import cold_trajectory, resample, resample_multipliers
+from mltp.pipeline import StageOutput, start_multipliers
+from mltp.vehicle import double_track
+
+V0 = 12.0
+
+
+def _sector(car, N: int, scheme: str = "radau", track: str = "short"):
+    """The double-track on the first 150 m of the short sector (or the whole skidpad lap), N intervals,
+    h_scale the mean interval time at V0 as the pipeline sets it (mean spacing / 20 m/s there)."""
+    ribbon = load_track(ROOT / "tracks" / f"{track}.yaml")
+    length = ribbon.length if track == "skidpad" else 150.0
+    frames = ribbon.frames(np.linspace(0.0, length, N + 1))
+    model = double_track.build(car)
+    tr = transcribe(model, frames, MeshSettings(nodes=N, scheme=scheme), StartSettings(speed=V0),
+                    ObjectiveSettings(), car.half_width, length / N / V0)
+    return tr, model
+
+
+def _solved(car, N: int, scheme: str = "radau", track: str = "short"):
+    tr, model = _sector(car, N, scheme, track)
+    solver = Solver(tr, TEST_SOLVER)
+    w0 = tr.pack(cold_trajectory(model, car, tr.frames, collocation(scheme, 3), V0))
+    out = solver.solve(w0, model.param_values)
+    assert out.converged
+    return tr, model, solver, out
+
+
+@pytest.mark.parametrize("scheme,track", [("radau", "short"), ("legendre", "short"), ("radau", "skidpad")])
+def test_the_same_mesh_gives_the_same_multipliers(car, scheme, track):
+    """Onto its own mesh the resampling is the identity (rho = 1), for both schemes and for a closed
+    lap's periodicity rows."""
+    tr, _, _, out = _solved(car, 30, scheme, track)
+    lam_w, lam_g = resample_multipliers(tr, out.lam_w, out.lam_g, tr)
+    np.testing.assert_allclose(lam_w, out.lam_w, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(lam_g, out.lam_g, rtol=0, atol=1e-15)
+
+
+def test_coarse_multipliers_approximate_the_fine_optimum(car):
+    """From N = 40 to N = 80 the resampled multipliers of the collocation rows match the N = 80
+    optimum's after the factor rho = 1/2: a least-squares factor within 10 % of 1 (it is near 2 without
+    rho) and a relative error below 0.25 (measured: factor 0.995, error 0.024); the bound multiplier of
+    the start speed (a pinned state: the costate, not scaled) within 10 % (1.070 against 1.051)."""
+    coarse, model, _, out_c = _solved(car, 40)
+    fine, _, _, out_f = _solved(car, 80)
+    lam_w, lam_g = resample_multipliers(coarse, out_c.lam_w, out_c.lam_g, fine)
+    rows = fine.state_rows().ravel()
+    a, b = out_f.lam_g[rows], lam_g[rows]
+    factor = float(a @ b / (b @ b))
+    assert abs(factor - 1.0) < 0.1, factor
+    assert np.linalg.norm(a - b) / np.linalg.norm(a) < 0.25
+    i_vx = fine.slices["x"].start + model.state_names.index("vx")
+    assert fine.lbw[i_vx] == fine.ubw[i_vx]
+    assert out_f.lam_w[i_vx] == pytest.approx(lam_w[i_vx], rel=0.1)
+
+
+def test_dual_warm_start_reaches_the_fine_optimum_in_fewer_iterations(car):
+    """The fine mesh started from the coarse solution, primal and dual (`start_multipliers`), keeps the
+    multipliers (their Lagrangian gradient is within DUAL_START_RATIO of the objective's) and reaches
+    the same optimum as the primal-only warm start, in fewer iterations (measured: gradient ratio 1.5,
+    7 iterations against 20; the pushed primal start of the double-track's continuation 35)."""
+    coarse, model, _, out_c = _solved(car, 40)
+    fine, _ = _sector(car, 80)
+    col = collocation("radau", 3)
+    w0 = fine.pack(resample(coarse.unpack(out_c.w), coarse.frames.s, col, fine.frames.s, col))
+    solver = Solver(fine, TEST_SOLVER)
+    p = model.param_values
+    source = StageOutput(coarse, out_c, coarse.unpack(out_c.w))
+    duals, facts = start_multipliers(fine, solver, w0, p, source)
+    assert facts["start_multipliers"] == "resampled" and duals is not None
+    dual = solver.solve(w0, p, lam_w0=duals[0], lam_g0=duals[1])
+    primal = solver.solve(w0, p, primal_warm=True)
+    assert dual.converged and primal.converged
+    assert dual.objective == pytest.approx(primal.objective, rel=1e-7)
+    assert dual.iterations < primal.iterations, (dual.iterations, primal.iterations)
+
+
+def test_inconsistent_multipliers_are_dropped(car):
+    """Multipliers far from stationary at the start (the coarse ones times 100) are not used."""
+    coarse, model, _, out_c = _solved(car, 40)
+    fine, _ = _sector(car, 80)
+    col = collocation("radau", 3)
+    w0 = fine.pack(resample(coarse.unpack(out_c.w), coarse.frames.s, col, fine.frames.s, col))
+    bad = StageOutput(coarse, type(out_c)(**{**out_c.__dict__, "lam_g": 100 * out_c.lam_g}), coarse.unpack(out_c.w))
+    duals, facts = start_multipliers(fine, Solver(fine, TEST_SOLVER), w0, model.param_values, bad)
+    assert duals is None and facts["start_multipliers"] == "zero"
+    assert facts["start_multiplier_ratio"] > 10.0
