@@ -395,8 +395,8 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
     NLP: at 1.0 m on Mount Panorama it did not converge in an hour, and with today's rate weights and
     MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
-    starts the coarsest mesh of `ladder_nodes`, and each solution, resampled, starts the mesh with
-    twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
+    starts the coarsest mesh of `ladder_nodes` (under a uniform mesh its nodes in equal double-track
+    times: `level_frames`), and each solution, resampled, starts the mesh with twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
     starts from the mapping. Each level's start is pushed into its bounds, the fine mesh's is not
     (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there).
 
@@ -422,7 +422,7 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     traj = s = last = None
     iterations = []
     for n in levels[:-1]:
-        level = mesh_frames(run, nodes=n)
+        level = level_frames(run, frames, dt_traj, n)
         if traj is None:
             guess = _mapped(resample(dt_traj, frames.s, col, level.s, col), level, dt, aba, run.car, col, settings)
         else:
@@ -441,6 +441,33 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     if traj is None:
         return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info, None
     return resample(traj, s, col, frames.s, col), info, last
+
+
+def level_frames(run: LoadedRun, frames: TrackFrames, dt_traj: Trajectory, n: int) -> TrackFrames:
+    """A coarse level of `multibody_start` with n intervals. Under a uniform mesh its nodes split the
+    double-track's solution on `frames` into equal times, so that slow corners get short intervals
+    where the wheels' vertical dynamics are stiffest against the interval's duration; under a
+    curvature placement (dense in the corners already) it is placed like the run's mesh.
+
+    Uniform in arc length instead (the 1 m mesh's halves), the hill-climb's 2 m level spent 0.12 s
+    per interval in the R12 hairpin at 15 m/s, and its suspension rates came out sawtoothed there
+    (-0.18 m/s at the nodes, +0.02 at the collocation points), 4 mm off their quasi-static travel:
+    resampled, the 1 m start's largest collocation residual (997, s = 1207 m) took 20 iterations of
+    steps cut to 1e-4-1e-2 by the fraction-to-the-boundary rule, and its multipliers were not kept
+    (`start_multipliers`, ratio 76). In equal times (`benchmarks/bench_aba.py`, one run each, this
+    machine): the hill-climb's level 63 iterations, the 1 m mesh 19 from its multipliers (ratio 2.4),
+    263.5 s in all, against 76 and 127 (628 s) the same hour and 66 and 54 (282 s) in the previous
+    session; Panorama's level 38 iterations and the 1 m mesh 42 (ratio 3.1), 218.4 s, against 67
+    and 34, 200.3 s (and 51-54 level iterations from the double-track perturbed by 1e-9). On the
+    demo's curvature mesh at N = 160 a level of 80 in equal times left multipliers that were not kept
+    (ratio 87) and 89 iterations at N = 160, against 31 + 25 (ratio 1.07) from a level placed like
+    the mesh, and 36 directly."""
+    if run.settings.mesh.placement != "uniform":
+        return mesh_frames(run, nodes=n)
+    t = np.concatenate([[0.0], np.cumsum(dt_traj.h)])
+    s = np.interp(np.linspace(0.0, t[-1], n + 1), t, frames.s)
+    s[0], s[-1] = frames.s[0], frames.s[-1]
+    return run.ribbon.frames(s)
 
 
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:

@@ -89,15 +89,15 @@ def resample_multipliers(tr_old: Transcription, lam_w: np.ndarray, lam_g: np.nda
                          tr_new: Transcription) -> tuple[np.ndarray, np.ndarray]:
     """The multipliers of a solution on `tr_old` carried to `tr_new` (the same model and scheme,
     another mesh), for IPOPT's dual warm start: interpolated in arc length like `resample` (point by
-    point index at the collocation points, nodes from nodes), then scaled by rho = h_new / h_old, the
-    ratio of the transcriptions' `h_scale` (the mean node spacing).
+    point index at the collocation points, nodes from nodes), then scaled.
 
-    Why rho: the Lagrangian of the collocation equations (p'(tau_j) - h f_j) / (S h_scale) is a
-    quadrature of the costate's integral, so their multipliers tend to b_j * costate * S h_scale
-    (b_j the Radau/Legendre weight, the same on both meshes); a DAE row, a path constraint or a
-    bound at a point stands for about one interval's share of its multiplier density, hence h.
-    Left unscaled: the periodicity rows and the bounds of pinned variables (the start state), whose
-    multipliers are the costate itself. Measured on Mount Panorama's multibody, 2 m -> 1 m: a least-
+    The collocation rows (p'(tau_j) - h f_j) / (S h_scale) are a quadrature of the costate's
+    integral, so their multipliers tend to b_j * costate * S h_scale (b_j the Radau/Legendre weight,
+    the same on both meshes): scaled by the ratio of the transcriptions' `h_scale`. A DAE row, a path
+    constraint or a bound at a point stands for its interval's (or node's) share of a multiplier
+    density: scaled by the ratio of the local spacings. Left unscaled: Legendre's continuity rows,
+    the periodicity rows and the bounds of pinned variables (the start state), whose multipliers
+    are the costate itself. Measured on Mount Panorama's multibody, 2 m -> 1 m: a least-
     squares factor between the 1 m optimum's collocation multipliers and these of 0.91-1.08 per
     state, with relative errors of 1-46 % (the wheels' states the largest)."""
     nx, nz, nu, No, d, dc = tr_old._dims()
@@ -106,27 +106,51 @@ def resample_multipliers(tr_old: Transcription, lam_w: np.ndarray, lam_g: np.nda
     pts_old, pts_new = collocation_arc_lengths(so, tr_old.colloc), collocation_arc_lengths(sn, tr_new.colloc)
     mid_old, mid_new = 0.5 * (so[:-1] + so[1:]), 0.5 * (sn[:-1] + sn[1:])
     sl = tr_old.slices
+    # densities: node values per metre of node spacing, interval values per metre of interval
+    dn_old, dn_new = _node_spacing(so), _node_spacing(sn)
+    di_old, di_new = np.diff(so), np.diff(sn)
 
-    def block(v, name, shape):
-        return np.asarray(v[sl[name]]).reshape(shape)
+    def block(v, name, shape, per=None):
+        values = np.asarray(v[sl[name]]).reshape(shape)
+        return values if per is None else values / per.reshape((-1,) + (1,) * (values.ndim - 1))
     lw = np.concatenate([
-        _interp_columns(sn, so, block(lam_w, "x", (No + 1, nx))).ravel(),
-        _per_point(pts_new[:, :dc], pts_old[:, :dc], block(lam_w, "xc", (No, dc, nx))).ravel(),
-        _per_point(pts_new, pts_old, block(lam_w, "zc", (No, d, nz))).ravel(),
-        _interp_columns(sn, so, block(lam_w, "zn", (No + 1, nz))).ravel(),
-        _interp_columns(mid_new, mid_old, block(lam_w, "u", (No, nu))).ravel(),
-        np.interp(mid_new, mid_old, np.asarray(lam_w[sl["h"]])),
+        (_interp_nodes(sn, so, block(lam_w, "x", (No + 1, nx), dn_old)) * dn_new[:, None]).ravel(),
+        (_per_point(pts_new[:, :dc], pts_old[:, :dc], block(lam_w, "xc", (No, dc, nx), di_old))
+         * di_new[:, None, None]).ravel(),
+        (_per_point(pts_new, pts_old, block(lam_w, "zc", (No, d, nz), di_old)) * di_new[:, None, None]).ravel(),
+        (_interp_nodes(sn, so, block(lam_w, "zn", (No + 1, nz), dn_old)) * dn_new[:, None]).ravel(),
+        (_interp_columns(mid_new, mid_old, block(lam_w, "u", (No, nu), di_old)) * di_new[:, None]).ravel(),
+        np.interp(mid_new, mid_old, np.asarray(lam_w[sl["h"]]) / di_old) * di_new,
     ])
-    rho = tr_new.h_scale / tr_old.h_scale
-    lw[tr_new.lbw != tr_new.ubw] *= rho
+    pinned = tr_new.lbw == tr_new.ubw  # the start state: the costate, interpolated as it is
+    lw[pinned] = np.concatenate([_interp_nodes(sn, so, block(lam_w, "x", (No + 1, nx))).ravel(),
+                                 np.zeros(len(lw) - (Nn + 1) * nx)])[pinned]
 
     n_int, n_nd, n_periodic = tr_old.row_counts()
     rows = np.asarray(lam_g[:n_int * No]).reshape(No, n_int)
     n_pt = d * (nx + nz)
-    parts = [_per_point(pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz)).reshape(Nn, n_pt)]
-    if n_int > n_pt:  # Legendre's continuity rows, at the interval's end
+    points = _per_point(pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz) / di_old[:, None, None])
+    points *= di_new[:, None, None]
+    points[:, :, :nx] = tr_new.h_scale / tr_old.h_scale * _per_point(
+        pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz)[:, :, :nx])  # collocation rows
+    parts = [points.reshape(Nn, n_pt)]
+    if n_int > n_pt:  # Legendre's continuity rows, at the interval's end: the costate
         parts.append(_interp_columns(sn[1:], so[1:], rows[:, n_pt:]))
-    lg_int = np.hstack(parts).ravel()
-    lg_node = _interp_columns(sn, so, np.asarray(lam_g[n_int * No:n_int * No + n_nd * (No + 1)]).reshape(No + 1, n_nd))
+    lg_node = _interp_nodes(sn, so, np.asarray(lam_g[n_int * No:n_int * No + n_nd * (No + 1)]).reshape(No + 1, n_nd)
+                              / dn_old[:, None]) * dn_new[:, None]
     periodic = np.asarray(lam_g[len(lam_g) - n_periodic:]) if n_periodic else np.zeros(0)
-    return lw, np.concatenate([rho * lg_int, rho * lg_node.ravel(), periodic])
+    return lw, np.concatenate([np.hstack(parts).ravel(), lg_node.ravel(), periodic])
+
+
+def _interp_nodes(s_new: np.ndarray, s_old: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Node values onto new nodes: the end nodes from the end nodes (a boundary's multipliers are
+    its own, not a density's share), the others from the old interior nodes."""
+    out = _interp_columns(s_new, s_old[1:-1], values[1:-1])
+    out[0], out[-1] = values[0], values[-1]
+    return out
+
+
+def _node_spacing(s: np.ndarray) -> np.ndarray:
+    """The arc length each node stands for: half of each adjacent interval."""
+    ds = np.diff(s)
+    return 0.5 * (np.concatenate([[0.0], ds]) + np.concatenate([ds, [0.0]]))
