@@ -136,14 +136,16 @@ def start_multipliers(tr: Transcription, solver: Solver, w0: np.ndarray, p: np.n
     they are nearly stationary at w0; else None (the primal start keeps zero multipliers). Returns
     them and the facts: the ratio of the two Lagrangian gradients and whether they were kept.
 
-    Measured from the 2 m level's solution at 1 m (the resampled multipliers against zero ones):
-    Mount Panorama s = 2000-4000 m, ratio 4.8, 35 iterations instead of 48 (the same optimum,
-    46.48962); the hill-climb, ratio 76 (the chassis position's multipliers alternate in sign within
-    the intervals at s = 1196-1210 m, where node rows pin the position to the planes {S_k}: the
-    interpolation does not keep that), and IPOPT with them needed Hessian regularization of 1e0-1e2
-    and raised the barrier to 1e-2 in its first 16 iterations (stopped); with zero multipliers 54.
-    The double-track's fine mesh from its quarter mesh at 1 m: Panorama 18 iterations both ways,
-    the hill-climb 63 instead of 79 (28.0 s against 40.6 s)."""
+    Measured from a uniform 2 m level's solution at 1 m (the resampled multipliers against zero
+    ones): Mount Panorama s = 2000-4000 m, ratio 4.8, 35 iterations instead of 48 (the same optimum,
+    46.48962), and 35 each time from the level perturbed by 1e-9 relative (three seeds) against 41-43;
+    the hill-climb, ratio 76 (the chassis position's multipliers alternate in sign within the
+    intervals at s = 1196-1210 m, in the sawtoothed R12 hairpin of `level_frames`), and IPOPT with
+    them needed Hessian regularization of 1e0-1e2 and raised the barrier to 1e-2 in its first 16
+    iterations (stopped); with zero multipliers 54. From its level in equal times: ratio 2.35, 22
+    iterations. The double-track's fine mesh from its quarter mesh at 1 m: Panorama 18 iterations
+    both ways, the hill-climb 63 instead of 79 (28.0 s against 40.6 s). On the demo's curvature mesh,
+    N = 80 -> 160: ratio 1.07, 25 iterations; from a level in equal times there, ratio 87 (rejected)."""
     if source is None:
         return None, None
     lam_w, lam_g = resample_multipliers(source.tr, source.out.lam_w, source.out.lam_g, tr)
