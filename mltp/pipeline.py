@@ -136,24 +136,27 @@ def start_multipliers(tr: Transcription, solver: Solver, w0: np.ndarray, p: np.n
     they are nearly stationary at w0; else None (the primal start keeps zero multipliers). Returns
     them and the facts: the ratio of the two Lagrangian gradients and whether they were kept.
 
-    Measured from a uniform 2 m level's solution at 1 m (the resampled multipliers against zero
+    Measured with the single h_scale ratio of commit 8d8846a (the local spacings and the end nodes
+    came later), from a uniform 2 m level's solution at 1 m (the resampled multipliers against zero
     ones): Mount Panorama s = 2000-4000 m, ratio 4.8, 35 iterations instead of 48 (the same optimum,
     46.48962), and 35 each time from the level perturbed by 1e-9 relative (three seeds) against 41-43;
     the hill-climb, ratio 76 (the chassis position's multipliers alternate in sign within the
     intervals at s = 1196-1210 m, in the sawtoothed R12 hairpin of `level_frames`), and IPOPT with
     them needed Hessian regularization of 1e0-1e2 and raised the barrier to 1e-2 in its first 16
     iterations (stopped); with zero multipliers 54. From its level in equal times: ratio 2.35, 22
-    iterations. The double-track's fine mesh from its quarter mesh at 1 m: Panorama 18 iterations
-    both ways, the hill-climb 63 instead of 79 (28.0 s against 40.6 s). On the demo's curvature mesh,
+    iterations. The double-track's fine mesh from its quarter mesh at 1 m (`bench_aba`): Panorama 18
+    iterations both ways, the hill-climb 63 instead of 79 (80 with today's scaling: its gain there is
+    within the spread of the last digits). On the demo's curvature mesh,
     N = 80 -> 160: ratio 1.07, 25 iterations; from a level in equal times there, ratio 87 (rejected)."""
     if source is None:
         return None, None
     lam_w, lam_g = resample_multipliers(source.tr, source.out.lam_w, source.out.lam_g, tr)
-    zero = solver.stationarity(w0, p, np.zeros_like(lam_w), np.zeros_like(lam_g))
-    ratio = solver.stationarity(w0, p, lam_w, lam_g) / max(zero, 1e-300)
+    grad_f = solver.objective_gradient(w0, p)
+    _, J = solver.jacobian(w0, p)
+    ratio = np.max(np.abs(grad_f + J.T @ lam_g + lam_w)) / max(np.max(np.abs(grad_f)), 1e-300)
     kept = ratio <= DUAL_START_RATIO
     return ((lam_w, lam_g) if kept else None), {"start_multipliers": "resampled" if kept else "zero",
-                                                "start_multiplier_ratio": ratio}
+                                                "start_multiplier_ratio": float(ratio)}
 
 
 def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.ndarray,
@@ -398,8 +401,8 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     NLP: at 1.0 m on Mount Panorama it did not converge in an hour, and with today's rate weights and
     MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
     starts the coarsest mesh of `ladder_nodes` (under a uniform mesh its nodes in equal double-track
-    times: `level_frames`), and each solution, resampled, starts the mesh with twice the intervals. A coarse level that does not converge ends the ladder and the fine mesh
-    starts from the mapping. Each level's start is pushed into its bounds, the fine mesh's is not
+    times: `level_frames`), and each solution, resampled, starts the mesh with twice the intervals.
+    A coarse level that does not converge ends the ladder and the fine mesh starts from the mapping. Each level's start is pushed into its bounds, the fine mesh's is not
     (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there).
 
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
@@ -457,19 +460,19 @@ def level_frames(run: LoadedRun, frames: TrackFrames, dt_traj: Trajectory, n: in
     resampled, the 1 m start's largest collocation residual (997, s = 1207 m) took 20 iterations of
     steps cut to 1e-4-1e-2 by the fraction-to-the-boundary rule, and its multipliers were not kept
     (`start_multipliers`, ratio 76). In equal times (`benchmarks/bench_aba.py`, one run each, this
-    machine): the hill-climb's level 63 iterations, the 1 m mesh 19 from its multipliers (ratio 2.4),
-    263.5 s in all, against 76 and 127 (628 s) the same hour and 66 and 54 (282 s) in the previous
-    session; Panorama's level 38 iterations and the 1 m mesh 42 (ratio 3.1), 218.4 s, against 67
-    and 34, 200.3 s (and 51-54 level iterations from the double-track perturbed by 1e-9). On the
+    machine): the hill-climb's level 55 iterations, the 1 m mesh 22 from its multipliers (ratio
+    2.35), 40.2 + 142.6 s, against 76 and 127 (53.0 + 574.7 s) with uniform levels the same day and
+    66 and 54 (282.3 s) in the previous session; from the double-track perturbed by 1e-9 relative
+    (two seeds) 53 and 22 both times. Panorama's level 38 iterations, the 1 m mesh 44 (ratio 3.09),
+    19.0 + 166.6 s, against 67 and 34 (15.2 + 185.1 s) with uniform levels; perturbed, 38 and 45,
+    38 and 43 (uniform levels: 51-54 level iterations). On the
     demo's curvature mesh at N = 160 a level of 80 in equal times left multipliers that were not kept
     (ratio 87) and 89 iterations at N = 160, against 31 + 25 (ratio 1.07) from a level placed like
     the mesh, and 36 directly."""
     if run.settings.mesh.placement != "uniform":
         return mesh_frames(run, nodes=n)
     t = np.concatenate([[0.0], np.cumsum(dt_traj.h)])
-    s = np.interp(np.linspace(0.0, t[-1], n + 1), t, frames.s)
-    s[0], s[-1] = frames.s[0], frames.s[-1]
-    return run.ribbon.frames(s)
+    return run.ribbon.frames(np.interp(np.linspace(0.0, t[-1], n + 1), t, frames.s))
 
 
 def _same_mesh(s_old: np.ndarray, s_new: np.ndarray) -> bool:

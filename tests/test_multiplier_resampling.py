@@ -2,6 +2,8 @@
 dual warm start built on them (`mltp.pipeline.start_multipliers`)."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -73,10 +75,10 @@ def test_dual_warm_start_reaches_the_fine_optimum_in_fewer_iterations(car, grade
     """The fine mesh started from the coarse solution, primal and dual (`start_multipliers`), keeps the
     multipliers (their Lagrangian gradient is within DUAL_START_RATIO of the objective's) and reaches
     the same optimum as the primal-only warm start, in fewer iterations (measured, uniform coarse mesh:
-    gradient ratio 1.5, 7 iterations against 20; the pushed primal start of the double-track's
-    continuation 35). From a graded coarse mesh (spacing 3:1 along the sector) the node rows and
-    bounds are scaled by the local spacings: gradient ratio 1.50, 10 iterations against 21; with the
-    global ratio of the meshes instead the gradient ratio was 2.76."""
+    gradient ratio 1.44, 8 iterations against 27; the pushed primal start of the double-track's
+    continuation 38). From a graded coarse mesh (spacing 3:1 along the sector) the node rows and
+    bounds are scaled by the local spacings: gradient ratio 1.25, 10 iterations against 21 (pushed
+    19); with the single h_scale ratio of commit 8d8846a the gradient ratio was 2.76."""
     coarse, model, _, out_c = _solved(car, 40, graded=graded)
     fine, _ = _sector(car, 80)
     col = collocation("radau", 3)
@@ -100,7 +102,7 @@ def test_inconsistent_multipliers_are_dropped(car):
     fine, _ = _sector(car, 80)
     col = collocation("radau", 3)
     w0 = fine.pack(resample(coarse.unpack(out_c.w), coarse.frames.s, col, fine.frames.s, col))
-    bad = StageOutput(coarse, type(out_c)(**{**out_c.__dict__, "lam_g": 100 * out_c.lam_g}), coarse.unpack(out_c.w))
+    bad = StageOutput(coarse, dataclasses.replace(out_c, lam_g=100 * out_c.lam_g), coarse.unpack(out_c.w))
     duals, facts = start_multipliers(fine, Solver(fine, TEST_SOLVER), w0, model.param_values, bad)
     assert duals is None and facts["start_multipliers"] == "zero"
     assert facts["start_multiplier_ratio"] > 10.0

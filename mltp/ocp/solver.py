@@ -209,15 +209,13 @@ class Solver:
         g, J = self._jac_g(w, p)
         return np.asarray(g).ravel(), J.sparse()
 
-    def stationarity(self, w: np.ndarray, p: np.ndarray, lam_w: np.ndarray, lam_g: np.ndarray) -> float:
-        """The largest entry of the Lagrangian's gradient grad f + J^T lam_g + lam_w at w (casadi's
-        sign convention for the multipliers): how far a start's multipliers are from stationary."""
+    def objective_gradient(self, w: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """grad f(w, p), the objective's gradient (with `jacobian`, the Lagrangian's gradient
+        grad f + J^T lam_g + lam_w in casadi's sign convention)."""
         if self._grad_f is None:
             nlp = self.problem.nlp
             self._grad_f = ca.Function("grad_f", [nlp["x"], nlp["p"]], [ca.gradient(nlp["f"], nlp["x"])])
-        _, J = self.jacobian(w, p)
-        r = np.asarray(self._grad_f(w, p)).ravel() + J.T @ lam_g + lam_w
-        return float(np.max(np.abs(r), initial=0.0))
+        return np.asarray(self._grad_f(w, p)).ravel()
 
     def _instance(self, start: str):
         if start not in self._instances:

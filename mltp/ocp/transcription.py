@@ -98,7 +98,7 @@ class Transcription:
         """Rows of g, (N, d, nx), of each interval's collocation equation per point and state; for a
         scheme that does not end at tau = 1 (Legendre) a last (N, d+1, nx) slice: the continuity rows."""
         nx, nz, nu, N, d, dc = self._dims()
-        n_int = d * (nx + nz) + (0 if self.colloc.ends_at_one else nx)
+        n_int = self.row_counts()[0]
         offsets = np.arange(d if self.colloc.ends_at_one else d + 1) * (nx + nz)
         return np.arange(N)[:, None, None] * n_int + offsets[None, :, None] + np.arange(nx)[None, None, :]
 

@@ -122,17 +122,19 @@ def resample_multipliers(tr_old: Transcription, lam_w: np.ndarray, lam_g: np.nda
         (_interp_columns(mid_new, mid_old, block(lam_w, "u", (No, nu), di_old)) * di_new[:, None]).ravel(),
         np.interp(mid_new, mid_old, np.asarray(lam_w[sl["h"]]) / di_old) * di_new,
     ])
-    pinned = tr_new.lbw == tr_new.ubw  # the start state: the costate, interpolated as it is
-    lw[pinned] = np.concatenate([_interp_nodes(sn, so, block(lam_w, "x", (No + 1, nx))).ravel(),
-                                 np.zeros(len(lw) - (Nn + 1) * nx)])[pinned]
+    x_new = tr_new.slices["x"]  # pinned (the start state): the costate, interpolated as it is
+    pinned = tr_new.lbw[x_new] == tr_new.ubw[x_new]
+    lw_x = lw[x_new]  # a view into lw
+    lw_x[pinned] = _interp_nodes(sn, so, block(lam_w, "x", (No + 1, nx))).ravel()[pinned]
 
     n_int, n_nd, n_periodic = tr_old.row_counts()
     rows = np.asarray(lam_g[:n_int * No]).reshape(No, n_int)
     n_pt = d * (nx + nz)
-    points = _per_point(pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz) / di_old[:, None, None])
-    points *= di_new[:, None, None]
-    points[:, :, :nx] = tr_new.h_scale / tr_old.h_scale * _per_point(
-        pts_new, pts_old, rows[:, :n_pt].reshape(No, d, nx + nz)[:, :, :nx])  # collocation rows
+    at_points = rows[:, :n_pt].reshape(No, d, nx + nz)
+    points = np.concatenate([
+        tr_new.h_scale / tr_old.h_scale * _per_point(pts_new, pts_old, at_points[:, :, :nx]),  # collocation
+        _per_point(pts_new, pts_old, at_points[:, :, nx:] / di_old[:, None, None]) * di_new[:, None, None],  # DAE
+    ], axis=2)
     parts = [points.reshape(Nn, n_pt)]
     if n_int > n_pt:  # Legendre's continuity rows, at the interval's end: the costate
         parts.append(_interp_columns(sn[1:], so[1:], rows[:, n_pt:]))
