@@ -402,8 +402,10 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
     starts the coarsest mesh of `ladder_nodes` (under a uniform mesh its nodes in equal double-track
     times: `level_frames`), and each solution, resampled, starts the mesh with twice the intervals.
-    A coarse level that does not converge ends the ladder and the fine mesh starts from the mapping. Each level's start is pushed into its bounds, the fine mesh's is not
-    (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there).
+    A coarse level that does not converge ends the ladder and the fine mesh starts from the mapping.
+    Each level's start is pushed into its bounds, the fine mesh's is not
+    (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there), and each level stops at looser tolerances
+    (`level_settings`).
 
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
     directly (`benchmarks/bench_aba.py`, two runs per track, the same iteration counts in both): on
@@ -432,8 +434,8 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
             guess = _mapped(resample(dt_traj, frames.s, col, level.s, col), level, dt, aba, run.car, col, settings)
         else:
             guess = resample(traj, s, col, level.s, col)
-        stage = _stage(aba, run.car, level, settings, guess, p, f"aba {n} intervals", progress, primal_warm=True,
-                       project=True, pushed=True, source=last)
+        stage = _stage(aba, run.car, level, level_settings(settings), guess, p, f"aba {n} intervals", progress,
+                       primal_warm=True, project=True, pushed=True, source=last)
         if traj is None:
             info.update({f"ladder_{k}": v for k, v in projection_attrs(stage.projection).items()})
         iterations.append(stage.out.iterations)
@@ -446,6 +448,32 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     if traj is None:
         return _mapped(dt_traj, frames, dt, aba, run.car, col, settings), info, None
     return resample(traj, s, col, frames.s, col), info, last
+
+
+#: IPOPT's termination tolerances on the multibody's coarse levels (`level_settings`)
+LEVEL_TOLERANCES = {"tol": 1e-3, "constr_viol_tol": 1e-1, "compl_inf_tol": 1e-3}
+
+
+def level_settings(settings: RunSettings) -> RunSettings:
+    """The settings of a coarse level of `multibody_start`: IPOPT stops at LEVEL_TOLERANCES (or at
+    the run's own, where looser), because the level only starts the next mesh, whose start differs
+    from the level's optimum by far more (the resampling: the largest collocation residual of
+    Panorama's 1 m start 2.9e2). IPOPT options the user set explicitly keep their values.
+
+    Measured (level in equal times, then the 1 m mesh from its primal and dual solution; the
+    double-track as solved and perturbed by 1e-9 relative with two seeds), iterations level + 1 m
+    with the run's tolerances (1e-6; 1e-4 on the violation and complementarity) against these:
+    Mount Panorama s = 2000-4000 m 38 + 44, 38 + 45, 38 + 43 against 32 + 40, 33 + 33, 32 + 32 (KKT
+    factorizations 66 + 64 against 60 + 63, 61 + 44, 59 + 43); the hill-climb 55 + 22, 53 + 22,
+    53 + 22 against 51 + 16, 49 + 16, 49 + 17; the same optima (1 m objectives 46.48962 and
+    50.15593). The demo at N = 160 with a 5 m coarse spacing: 31 + 25 against 28 + 19. Looser still
+    (1e-2, violation 1, complementarity 1e-2) Panorama took 30 + 30, but the hill-climb's level
+    stopped after 11 iterations, 1.0 s above its optimum, and its 1 m mesh took 47."""
+    solver = settings.solver
+    tol = max(solver.tol, LEVEL_TOLERANCES["tol"])
+    extra = {k: v for k, v in LEVEL_TOLERANCES.items() if k != "tol"} | dict(solver.extra_options)
+    return dataclasses.replace(settings, solver=dataclasses.replace(
+        solver, tol=tol, acceptable_tol=max(solver.acceptable_tol, tol), extra_options=extra))
 
 
 def level_frames(run: LoadedRun, frames: TrackFrames, dt_traj: Trajectory, n: int) -> TrackFrames:

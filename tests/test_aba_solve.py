@@ -209,13 +209,38 @@ def test_the_default_ladder_of_a_1_m_mesh_on_2_km_is_one_2_m_level():
     assert ladder_nodes(1333, 2000.0, default) == [1333]  # 1.5 m: its half, 3 m, is coarser than 2.5 m
 
 
+def test_coarse_levels_stop_at_looser_tolerances_unless_the_user_set_them():
+    """A level only starts the next mesh (`level_settings`): IPOPT stops it at LEVEL_TOLERANCES; the
+    fine mesh keeps the run's; a looser run tolerance and the user's own IPOPT options win."""
+    import dataclasses
+
+    from mltp.ocp.settings import RunSettings, SolverSettings
+    from mltp.ocp.solver import ipopt_options
+    from mltp.pipeline import LEVEL_TOLERANCES, level_settings
+
+    run = RunSettings()
+    level = ipopt_options(level_settings(run).solver, "pushed")
+    assert level["ipopt.tol"] == LEVEL_TOLERANCES["tol"] > run.solver.tol
+    assert level["ipopt.constr_viol_tol"] == LEVEL_TOLERANCES["constr_viol_tol"]
+    assert level["ipopt.compl_inf_tol"] == LEVEL_TOLERANCES["compl_inf_tol"]
+    assert level["ipopt.acceptable_tol"] >= level["ipopt.tol"]
+    fine = ipopt_options(run.solver, "primal")
+    assert fine["ipopt.tol"] == run.solver.tol and "ipopt.constr_viol_tol" not in fine
+    user = dataclasses.replace(run, solver=SolverSettings(tol=1e-2, extra_options={"constr_viol_tol": 1e-5}))
+    mine = ipopt_options(level_settings(user).solver, "pushed")
+    assert mine["ipopt.tol"] == 1e-2 and mine["ipopt.constr_viol_tol"] == 1e-5
+    assert mine["ipopt.compl_inf_tol"] == LEVEL_TOLERANCES["compl_inf_tol"]
+
+
 @pytest.mark.slow
 def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(tmp_path):
     """The demo at N = 160 (its curvature placement, 1.8 m): a coarse spacing of 5 m (the former
     default; the default 2.5 m opens none here) opens one coarse level, N = 80, whose solution
     (resampled) starts N = 160 instead of the mapped double-track. The result records the ladder, and
     the fine mesh reaches the optimum of the direct start (ladder off) in fewer iterations: measured
-    8.8218024 s both, 19 iterations after the coarse level's 260, against 55. Both meshes resolve the vertical dynamics (the sector-time test). On the unresolved uniform
+    8.8231369 s both, 19 iterations after the coarse level's 28 (stopped at `level_settings`; 25
+    after 31 at the run's tolerances), against 36. Both meshes resolve the vertical dynamics (the
+    sector-time test). On the unresolved uniform
     N = 40 to 80 (3.6-7.2 m) the ladder ended in another local optimum once the MUMPS ordering changed
     (9.2085 against the direct 9.1887 s, measured): the ladder's level on the 2 km sectors at 1 m is
     2 m."""
