@@ -488,13 +488,13 @@ def level_frames(run: LoadedRun, frames: TrackFrames, dt_traj: Trajectory, n: in
     resampled, the 1 m start's largest collocation residual (997, s = 1207 m) took 20 iterations of
     steps cut to 1e-4-1e-2 by the fraction-to-the-boundary rule, and its multipliers were not kept
     (`start_multipliers`, ratio 76). In equal times (`benchmarks/bench_aba.py`, one run each, this
-    machine): the hill-climb's level 55 iterations, the 1 m mesh 22 from its multipliers (ratio
-    2.35), 40.2 + 142.6 s, against 76 and 127 (53.0 + 574.7 s) with uniform levels the same day and
-    66 and 54 (282.3 s) in the previous session; from the double-track perturbed by 1e-9 relative
-    (two seeds) 53 and 22 both times. Panorama's level 38 iterations, the 1 m mesh 44 (ratio 3.09),
-    19.0 + 166.6 s, against 67 and 34 (15.2 + 185.1 s) with uniform levels; perturbed, 38 and 45,
-    38 and 43 (uniform levels: 51-54 level iterations). On the
-    demo's curvature mesh at N = 160 a level of 80 in equal times left multipliers that were not kept
+    machine, before `level_settings`): the hill-climb's level 55 iterations, the 1 m mesh 22 from
+    its multipliers (ratio 2.35), 40.2 + 142.6 s, against 76 and 127 (53.0 + 574.7 s) with uniform
+    levels the same day and 66 and 54 (282.3 s) in the previous session; from the double-track
+    perturbed by 1e-9 relative (two seeds) 53 and 22 both times. Panorama's level 38 iterations, the
+    1 m mesh 44 (ratio 3.09), 19.0 + 166.6 s, against 67 and 34 (15.2 + 185.1 s) with uniform
+    levels; perturbed, 38 and 45, 38 and 43 (uniform levels: 51-54 level iterations). On the demo's
+    curvature mesh at N = 160 a level of 80 in equal times left multipliers that were not kept
     (ratio 87) and 89 iterations at N = 160, against 31 + 25 (ratio 1.07) from a level placed like
     the mesh, and 36 directly."""
     if run.settings.mesh.placement != "uniform":
