@@ -4,7 +4,8 @@ and cold (from the quasi-static centre-line guess), next to the double-track its
 Prints one line per solve:
 BENCH model=aba track=NAME nodes=N variables=NV constraints=NG iterations=K wall_s=T status=S
 (`start=warm` includes the double-track solve, the mapping and the multibody's mesh ladder, listed as
-nodes:iterations per coarse mesh; `start=cold` is the multibody alone, on the configured mesh only),
+nodes:iterations per coarse mesh, so its wall_s is the whole case's and the dt line is part of it;
+`start=cold` is the multibody alone, on the configured mesh only),
 with the final mesh's solve time `final_s`, the part of it in function/derivative evaluations
 `eval_s`, and the part in the KKT solves `kkt_s` (MUMPS's factorizations and back-solves, from
 IPOPT's timing statistics of the final mesh's last try); the rest is IPOPT's own vector algebra.
