@@ -145,8 +145,8 @@ def start_multipliers(tr: Transcription, solver: Solver, w0: np.ndarray, p: np.n
     them needed Hessian regularization of 1e0-1e2 and raised the barrier to 1e-2 in its first 16
     iterations (stopped); with zero multipliers 54. From its level in equal times: ratio 2.35, 22
     iterations. The double-track's fine mesh from its quarter mesh at 1 m (`bench_aba`): Panorama 18
-    iterations both ways, the hill-climb 63 instead of 79 (80 with today's scaling: its gain there is
-    within the spread of the last digits). On the demo's curvature mesh,
+    iterations both ways, the hill-climb 63 instead of 79 (80 with the landed density scaling: its gain
+    there is within the spread of the last digits). On the demo's curvature mesh,
     N = 80 -> 160: ratio 1.07, 25 iterations; from a level in equal times there, ratio 87 (rejected)."""
     if source is None:
         return None, None
