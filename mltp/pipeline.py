@@ -54,6 +54,7 @@ from mltp.track.ribbon import Ribbon
 from mltp.vehicle import double_track, multibody_model
 from mltp.vehicle.model import VehicleModel
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
+from mltp.vehicle.scales import car_scales
 
 COARSE_FACTOR = 4  # continuation: the coarse mesh has N / COARSE_FACTOR intervals
 COARSE_MIN_INTERVALS = 40
@@ -87,7 +88,7 @@ def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
 
 
 def _transcribe(model: VehicleModel, car: CarParams, frames: TrackFrames, settings: RunSettings) -> Transcription:
-    h_scale = float(np.mean(np.diff(frames.s))) / 20.0
+    h_scale = float(np.mean(np.diff(frames.s))) / car_scales(car).speed  # an interval at the car's speed scale
     return transcribe(model, frames, settings.mesh, settings.start, settings.objective, car.half_width, h_scale,
                       settings.solver.threads)
 

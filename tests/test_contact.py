@@ -6,14 +6,14 @@ import numpy as np
 from scipy.linalg import expm
 
 from mltp.spatial import SE3, Rx, Rz
-from mltp.vehicle.contact import FZ_EPS, TyreContact, tyre_contact
+from mltp.vehicle.contact import TyreContact, tyre_contact
 from mltp.vehicle.params import MagicFormula
 from mltp.vehicle.tyre import magic_formula
 
 MF = MagicFormula(Fz0=700.0, pCx1=1.6, pDx1=1.65, pDx2=-0.1, pDx3=2.0, pEx1=0.3, pKx1=18.0, pKx3=-0.2,
                   pCy1=1.45, pDy1=1.6, pDy2=-0.12, pDy3=3.0, pEy1=-0.2, pKy1=24.0, pKy2=1.8, pVy3=0.25,
                   rBx1=12.0, rBx2=10.0, rCx1=1.05, rBy1=10.0, rBy2=8.0, rCy1=1.05)
-TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius=0.235)
+TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius=0.235, load_eps=20.0)
 
 
 def evaluate(t, R, c, V_h, omega, origin=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0)):
@@ -26,7 +26,7 @@ def test_upright_wheel_load_and_pure_rolling():
     out = evaluate(TYRE, np.eye(3), [1.0, 2.0, h], [15.0, 0, 0, 0, 0, 0], 15.0 / 0.228)
     d = 0.235 - h
     assert np.isclose(out["deflection"][0], d)
-    assert np.isclose(out["fz"][0], 0.5 * (1e5 * d + np.hypot(1e5 * d, FZ_EPS)))
+    assert np.isclose(out["fz"][0], 0.5 * (1e5 * d + np.hypot(1e5 * d, TYRE.load_eps)))
     assert np.allclose([out["slip_ratio"][0], out["slip_angle"][0], out["camber"][0]], 0.0, atol=1e-12)
     f, m = out["W_h"][:3], out["W_h"][3:]
     assert np.allclose(f, [out["fx"][0], out["fy"][0], out["fz"][0]])
@@ -57,7 +57,7 @@ def test_slips_camber_and_the_magic_formula():
 def test_normal_force_is_conservative():
     """Frictionless, undamped: the wrench's power on any knuckle twist equals -dV/dt with
     V(d) the potential of the smoothed penalty (the load acts through the section's lowest point)."""
-    t = TyreContact(None, 1e5, 0.0, 0.235)
+    t = TyreContact(None, 1e5, 0.0, 0.235, 20.0)
     rng = np.random.default_rng(0)
     for _ in range(5):
         th, c = rng.normal(scale=0.1, size=3), np.r_[rng.normal(size=2), 0.23]
@@ -88,7 +88,7 @@ def test_longitudinal_force_never_creates_energy():
     braking, at any load. (With a fixed rolling radius, a tyre compressed below it by downforce made
     drive power: kappa > 0 while the contact point slid forwards.)"""
     rng = np.random.default_rng(1)
-    frictionless = TyreContact(None, TYRE.radial_stiffness, TYRE.radial_damping, TYRE.unloaded_radius)
+    frictionless = TyreContact(None, TYRE.radial_stiffness, TYRE.radial_damping, TYRE.unloaded_radius, TYRE.load_eps)
     for hub_height in (0.228, 0.222, 0.212):  # light, static-like and heavily loaded
         for _ in range(20):
             g, steer = rng.normal(scale=0.03), rng.normal(scale=0.1)

@@ -16,6 +16,7 @@ from mltp.ocp.transcription import road_vectors
 from mltp.track.mesh import place_nodes
 from mltp.track.ribbon import Ribbon
 from mltp.vehicle import double_track, tyre
+from mltp.vehicle.scales import car_scales
 
 FL, FR, RL, RR = range(4)
 
@@ -173,7 +174,7 @@ def test_power_limited_straight(car):
     sol = solve_frames(model, c, frames, nodes_speed=v_top, start_n=0.0)
     assert sol.status == "converged"
 
-    eps, R = double_track.TORQUE_SPLIT_EPS, c.wheel_radius
+    eps, R = car_scales(c).torque_split_eps, c.wheel_radius
 
     def drive(T):  # T+ of the net torque T
         return 0.5 * (T + math.sqrt(T * T + eps * eps))

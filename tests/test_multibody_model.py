@@ -14,7 +14,7 @@ from mltp.config.build import build_suspension
 from mltp.ocp.transcription import road_vectors
 from mltp.spatial import translation
 from mltp.track.frames import TrackFrames
-from mltp.vehicle.contact import FZ_EPS, tyre_contact
+from mltp.vehicle.contact import tyre_contact
 from mltp.vehicle.multibody import N_STATES, aba, tree_kinematics
 from mltp.vehicle.multibody_model import (
     I_OMEGA,
@@ -178,9 +178,9 @@ def test_straight_line_simulation_tracks_the_road(model, car_and_suspension):
     assert np.all(np.abs(y[I_Z:I_Z + 4, -1] - X[0, I_Z:I_Z + 4]) < 2e-3)
 
 
-def _tyre_potential(k: float, d):
-    """V(d) with V' = smooth_positive(k d, FZ_EPS) (closed form), V(0) = FZ_EPS^2 asinh(0) = 0."""
-    u, e = k * d, FZ_EPS
+def _tyre_potential(k: float, e: float, d):
+    """V(d) with V' = smooth_positive(k d, e) (closed form), V(0) = e^2 asinh(0) = 0."""
+    u = k * d
     return (u**2 / 4 + (u * ca.sqrt(u**2 + e**2) + e**2 * ca.asinh(u / e)) / 4) / k
 
 
@@ -211,7 +211,8 @@ def test_energy_conservation_without_dissipation(car_and_suspension):
         energy += 0.5 * c.V_w.T @ tree.M_w @ c.V_w + 0.5 * c.V_h.T @ tree.M_h @ c.V_h
         energy += (tree.wheel_mass + tree.knuckle_mass) * G * translation(c.g_gh)[2]
         dl = tree.joints[k].spring_length(x[I_Z + k], delta) - l0[k]
-        energy += 0.5 * sus.spring_rate[k] * dl**2 + _tyre_potential(tyre.radial_stiffness, contacts[k].deflection)
+        energy += 0.5 * sus.spring_rate[k] * dl**2
+        energy += _tyre_potential(tyre.radial_stiffness, tyre.load_eps, contacts[k].deflection)
     F = ca.Function("f", [x], [x_dot, ca.jacobian(x_dot, x)])
     E = ca.Function("E", [x], [energy])
     x0 = x_design.copy()

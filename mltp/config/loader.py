@@ -236,7 +236,8 @@ def _validated(
         for error in exc.errors(include_url=False):
             loc = tuple(error["loc"])
             source, key, line = locate(loc)
-            value = NOTHING if error["type"] == "missing" else error["input"]
+            whole_mapping = error["type"] == "value_error" and isinstance(error["input"], dict)
+            value = NOTHING if error["type"] == "missing" or whole_mapping else error["input"]
             problems.append(Problem(source, key, _expected(schema, loc, error), line=line, value=value))
         raise InputError(problems) from None
 

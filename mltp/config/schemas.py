@@ -202,6 +202,40 @@ class CarFile(_Schema):
         default=None,
     )
 
+    @model_validator(mode="after")
+    def _hardpoints_match_chassis(self) -> "CarFile":
+        """Each wheel centre sits at (a, t_f/2, R) or (-b, t_r/2, R) of the chassis figures, within
+        HARDPOINT_TOLERANCE of the wheelbase, and each corner's inner pivots lie inboard of it."""
+        if self.suspension is None:
+            return self
+        ch, radius = self.chassis, self.wheels.radius_m
+        b = ch.wheelbase_m - ch.cog_to_front_axle_m
+        tol = HARDPOINT_TOLERANCE * ch.wheelbase_m
+        for axle_name, axle, x, half_track in (("front", self.suspension.front, ch.cog_to_front_axle_m,
+                                                ch.track_front_m / 2),
+                                               ("rear", self.suspension.rear, -b, ch.track_rear_m / 2)):
+            for side, sign in (("left", 1.0), ("right", -1.0)):
+                points = getattr(axle, side)
+                if points is None:
+                    continue
+                expected = (x, sign * half_track, radius)
+                centre = points.wheel_centre_m
+                if max(abs(c - e) for c, e in zip(centre, expected)) > tol:
+                    raise ValueError(
+                        f"wheel centres where the chassis figures put them: suspension.{axle_name}.{side}."
+                        f"wheel_centre_m is {centre}, the chassis gives [{expected[0]:g}, {expected[1]:g}, "
+                        f"{expected[2]:g}] (cog_to_front_axle_m or minus the rest of the wheelbase, half the "
+                        f"{axle_name} track, the wheel radius) within {tol:.3g} m")
+                for name in ("upper_front_m", "upper_rear_m", "lower_front_m", "lower_rear_m"):
+                    if sign * getattr(points, name)[1] >= sign * centre[1]:
+                        raise ValueError(f"suspension.{axle_name}.{side}.{name}: an inner pivot inboard of the "
+                                         f"wheel centre (|y| < {abs(centre[1]):g} m)")
+        return self
+
+
+#: how far a wheel centre may lie from where the chassis figures put it, as a share of the wheelbase
+HARDPOINT_TOLERANCE = 0.01
+
 
 # --------------------------------------------------------------------------------------- track
 

@@ -30,12 +30,21 @@ def _interp_columns(s_new: np.ndarray, s_old: np.ndarray, values: np.ndarray) ->
     return np.column_stack([np.interp(s_new, s_sorted, v_sorted[:, i]) for i in range(values.shape[1])])
 
 
+def corridor_middle(frames: TrackFrames, half_width: float) -> np.ndarray:
+    """The lateral offset nearest the centre line at which the car's centre clears both edges by its
+    half-width (the middle of the corridor where the corridor is narrower than the car)."""
+    lo, hi = -frames.width_right + half_width, frames.width_left - half_width
+    return np.where(lo <= hi, np.clip(0.0, lo, hi), 0.5 * (lo + hi))
+
+
 def cold_trajectory(model: VehicleModel, car: CarParams, frames: TrackFrames, col: Collocation,
                     v_start: float | None) -> Trajectory:
-    """The quasi-steady speed profile along the centre line, mapped to every decision variable."""
+    """The quasi-steady speed profile along the middle of the car's corridor (the centre line where
+    it lies inside), mapped to every decision variable."""
     v, ax = speed_profile(car, frames, v_start)
     kappa = frames.omega[:, 2]
-    x, z, u = model.initial_guess(frames, v, kappa, ax)
+    n = corridor_middle(frames, car.half_width)
+    x, z, u = model.initial_guess(frames, v, kappa / (1.0 - n * kappa), ax, n=n)
     s = frames.s
     sc = collocation_arc_lengths(s, col)
     N, d = len(s) - 1, col.degree

@@ -10,10 +10,10 @@ linearly). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose 
   gamma = atan2(-y_h . n, r_up . n) is positive when the top of the wheel leans to +y_n;
 - the lowest point of the undeformed longitudinal section is P = c - R0 r_up; its depth below the
   road, d = -n . (P - o) = R0 cos(gamma) - n . (c - o), is the radial deflection;
-- normal load F_z = smooth_positive(k_t d + c_t d_dot, FZ_EPS) along n (eq. 15 smoothed so that
-  the NLP stays twice differentiable; see `mltp.vehicle.tyre.smooth_positive`: at most FZ_EPS/2 =
-  10 N too high at touchdown, under 0.15 N at loads above 700 N, and a force of about
-  FZ_EPS^2 / (4 k_t |d|), 0.1 N at 1 cm, on a wheel in the air); d_dot = -n . v_P with v_P the
+- normal load F_z = smooth_positive(k_t d + c_t d_dot, eps) along n (eq. 15 smoothed so that
+  the NLP stays twice differentiable; see `mltp.vehicle.tyre.smooth_positive`: at most eps/2
+  too high at touchdown, and a force of about eps^2 / (4 k_t |d|) on a wheel in the air; eps is
+  `TyreContact.load_eps`, a share of the car's corner load); d_dot = -n . v_P with v_P the
   velocity of the knuckle's material point at P (exact by Danskin's argument, P being the
   minimiser of the height on the section circle). Without damping F_z is conservative: it acts
   along n through P, and -dd is exactly its virtual work per unit load;
@@ -41,9 +41,6 @@ from mltp.spatial import rotation, translation
 from mltp.vehicle import tyre
 from mltp.vehicle.params import MagicFormula
 
-FZ_EPS = 20.0  # [N] smoothing of the penalty load (the double-track's value)
-
-
 @dataclass(frozen=True)
 class TyreContact:
     """Penalty contact of one tyre (SI); `mf` None makes it frictionless (F_z only)."""
@@ -52,12 +49,13 @@ class TyreContact:
     radial_stiffness: float  # k_t [N/m]
     radial_damping: float  # c_t [N s/m]
     unloaded_radius: float  # R0 [m]
+    load_eps: float  # smoothing width of max(F_z, 0) [N] (`mltp.vehicle.scales.CarScales.load_eps`)
 
     def __post_init__(self):
         if self.radial_stiffness <= 0.0 or self.radial_damping < 0.0:
             raise ValueError("radial stiffness must be positive and radial damping non-negative")
-        if self.unloaded_radius <= 0.0:
-            raise ValueError("the tyre radius must be positive")
+        if self.unloaded_radius <= 0.0 or self.load_eps <= 0.0:
+            raise ValueError("the tyre radius and the load smoothing width must be positive")
 
 
 @dataclass(frozen=True)
@@ -98,7 +96,7 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactFor
 
     d_dot = -ca.dot(n, velocity(P))
     fz_penalty = t.radial_stiffness * d + t.radial_damping * d_dot
-    fz = tyre.smooth_positive(fz_penalty, FZ_EPS)
+    fz = tyre.smooth_positive(fz_penalty, t.load_eps)
     loaded_radius = t.unloaded_radius - d * cos_g  # -x_n . (y_h x (O_n - c))
     if t.mf is None:
         fx = fy = kappa = alpha = ca.SX(0)

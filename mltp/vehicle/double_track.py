@@ -36,6 +36,8 @@ import numpy as np
 from mltp.vehicle import tyre
 from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
+from mltp.vehicle.quasi_steady import trim
+from mltp.vehicle.scales import car_scales
 
 STATES = ("s", "n", "xi", "vx", "vy", "r", "omega_fl", "omega_fr", "omega_rl", "omega_rr")
 STATE_UNITS = ("m", "m", "rad", "m/s", "m/s", "rad/s", "rad/s", "rad/s", "rad/s", "rad/s")
@@ -47,29 +49,14 @@ EXTRA = ("ax", "ay", "Fx_fl", "Fx_fr", "Fx_rl", "Fx_rr", "Fy_fl", "Fy_fr", "Fy_r
          "slip_angle_fl", "slip_angle_fr", "slip_angle_rl", "slip_angle_rr", "power")
 EXTRA_UNITS = ("m/s^2", "m/s^2") + ("N",) * 8 + ("-",) * 4 + ("rad",) * 4 + ("W",)
 
-# [N m] smoothing of T+ = max(T, 0) (`wheel_torques`): smooth_positive's error, at most eps/2 at T = 0
-# (the rear axle driven with 12.5 N m against 12.5 N m of brake torque split by k_b), decays like
-# eps^2/(4 T) (0.4 N m of brake torque at full power at 46 m/s, 400 N m). At 5 N m the bend was
-# 0.004 wide in the scaled control (scale 1,200 N m on the FSAE car): at a coasting point of
-# Panorama's 2 m multibody level (s = 1781 m) Newton's full steps jumped across it, T going +20, -12,
-# +22, -12 N m, and the level cycled for up to 140 iterations. At 25 N m, no cycle
-# (`benchmarks/bench_aba.py`, MUMPS on scipy's OpenBLAS, two runs per track with the same iteration
-# counts): Panorama's 2 m level 45 iterations against 187, its double-track's coarse mesh 49 against
-# 100; sector times 0.025-0.028 % (13 ms) longer than at 5 N m. A split exact outside +-40 N m (a C2
-# quartic inside, about the same peak curvature) kept the 5 N m optima but was slower, one run per
-# track: Panorama's 2 m level 103 iterations against 45, the hill-climb's double-track 112 against 79
-# and its 2 m level 94 against 66.
-TORQUE_SPLIT_EPS = 25.0
-FZ_EPS = 20.0  # [N] smoothing of the load fed to the tyre (error < 0.3 N above 400 N)
-
-
 def _setup(p) -> dict:
     return {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
 
 
-def wheel_torques(T, brake_balance):
-    """Paper eq. 18: drive T+ to the rear through an open differential, brake T- split by k_b."""
-    t_drive = tyre.smooth_positive(T, TORQUE_SPLIT_EPS)
+def wheel_torques(T, brake_balance, eps: float):
+    """Paper eq. 18: drive T+ to the rear through an open differential, brake T- split by k_b; T+ is
+    max(T, 0) smoothed over eps (`CarScales.torque_split_eps`)."""
+    t_drive = tyre.smooth_positive(T, eps)
     t_brake = T - t_drive
     front = 0.5 * brake_balance * t_brake
     rear = 0.5 * t_drive + 0.5 * (1 - brake_balance) * t_brake
@@ -101,6 +88,7 @@ def build(car: CarParams) -> VehicleModel:
     road = ca.SX.sym("road", ROAD_SIZE)
     p = ca.SX.sym("p", len(PARAMETER_FIELDS))
     sp = _setup(p)
+    scales = car_scales(car)
     s, n, xi, vx, vy, r = (x[i] for i in range(6))
     omega = x[6:10]
     X, Y = z[0], z[1]
@@ -121,8 +109,8 @@ def build(car: CarParams) -> VehicleModel:
     normal_accel = w_cx * vy - w_cy * vx
 
     fz = vertical_loads(car, sp, X, Y, normal_accel, g_cz, vx)
-    fz_tyre = tyre.smooth_positive(fz, FZ_EPS)
-    torques, t_drive = wheel_torques(T, sp["brake_balance"])
+    fz_tyre = tyre.smooth_positive(fz, scales.load_eps)
+    torques, t_drive = wheel_torques(T, sp["brake_balance"], scales.torque_split_eps)
     delta_w = delta / car.steering_ratio
     steer = [delta_w, delta_w, 0.0, 0.0]
     camber = [car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear]
@@ -157,7 +145,7 @@ def build(car: CarParams) -> VehicleModel:
                            ["x", "z", "u", "road", "p"], ["xdot", "alg"])
 
     power = t_drive * 0.5 * (omega[2] + omega[3])
-    path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / 1000.0)],
+    path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / scales.corner_load)],
                        ["x", "z", "u", "road", "p"], ["g"])
     path_lb = np.array([-np.inf, 0, 0, 0, 0])
     path_ub = np.array([1.0, np.inf, np.inf, np.inf, np.inf])
@@ -172,22 +160,32 @@ def build(car: CarParams) -> VehicleModel:
                           [ca.sqrt(vx**2 + vy**2), vx, vy, r, fz, extra],
                           ["x", "z", "u", "road", "p"], ["speed", "vx", "vy", "yaw_rate", "Fz", "extra"])
 
-    v_nom = 20.0
-    state_scale = np.array([1.0, 2.0, 0.2, v_nom, 1.0, 1.0] + [v_nom / car.wheel_radius] * 4)
-    control_scale = np.array([max(car.max_drive_torque, car.max_brake_torque) / 2, car.max_steer / 2])
-    weight = car.mass * 9.81
+    v_ref = scales.speed
+    # n on the car's overall width, xi, v_y and r on the order of their values in a corner
+    state_scale = np.array([1.0, 2 * car.half_width, 0.2, v_ref, 1.0, 1.0] + [v_ref / car.wheel_radius] * 4)
+    control_scale = np.array([scales.torque, car.max_steer / 2])
+    setup = {name: getattr(car, name) for name in PARAMETER_FIELDS}
+    Xs, Ys, vs, gzs, Ts = (ca.SX.sym(name) for name in ("X", "Y", "v", "g_z", "T"))
+    loads = ca.Function("loads", [Xs, Ys, vs, gzs], [vertical_loads(car, setup, Xs, Ys, 0.0, gzs, vs)])
+    split = ca.Function("split", [Ts], [wheel_torques(Ts, car.brake_balance, scales.torque_split_eps)[0]])
 
-    def initial_guess(frames, v, kappa, ax_guess):
-        """States, algebraic variables and controls along the centre line for speed profile v."""
+    def initial_guess(frames, v, kappa, ax_guess, n=None):
+        """States, algebraic variables and controls of the quasi-steady trim (`quasi_steady.trim`)
+        along speed profile v at lateral offsets n (default the centre line)."""
         m = len(frames.s)
+        gravity = frames.gravity_in_frame(9.81)
+        st = trim(car, v, kappa, ax_guess, gravity,
+                  lambda X, Y, v_, gz: np.asarray(loads.map(m)(X, Y, v_, gz)).T,
+                  lambda T_: np.asarray(split.map(m)(T_)).T)
         xg = np.zeros((m, len(STATES)))
         xg[:, 0] = frames.s
+        xg[:, 1] = 0.0 if n is None else n
         xg[:, 3] = v
-        xg[:, 5] = v * kappa
-        xg[:, 6:10] = (v / car.wheel_radius)[:, None]
-        zg = np.column_stack([car.mass * ax_guess, car.mass * v**2 * kappa])
-        ug = np.column_stack([car.mass * ax_guess * car.wheel_radius,
-                              car.steering_ratio * car.wheelbase * kappa])
+        xg[:, 4] = st.v_y
+        xg[:, 5] = st.r
+        xg[:, 6:10] = st.omega
+        zg = np.column_stack([st.X, st.Y])
+        ug = np.column_stack([st.T, st.delta])
         return xg, zg, ug
 
     return VehicleModel(
@@ -198,7 +196,7 @@ def build(car: CarParams) -> VehicleModel:
         control_names=CONTROLS, control_units=CONTROL_UNITS, control_scale=control_scale,
         control_lb=np.array([-car.max_brake_torque, -car.max_steer]),
         control_ub=np.array([car.max_drive_torque, car.max_steer]),
-        alg_names=ALGEBRAIC, alg_scale=np.array([weight, weight]),
+        alg_names=ALGEBRAIC, alg_scale=np.array([scales.weight, scales.weight]),
         param_names=PARAMETER_FIELDS,
         param_values=np.array([getattr(car, f) for f in PARAMETER_FIELDS], dtype=float),
         dynamics=dynamics, path=path, path_lb=path_lb, path_ub=path_ub,

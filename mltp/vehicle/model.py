@@ -68,7 +68,7 @@ class VehicleModel:
     output_extra_units: tuple[str, ...]
     periodic: np.ndarray  # bool mask of the states whose offsets from the reference repeat on a closed lap
     start_state: Callable = field(repr=False)  # (v0, x_ref0) -> {state index: value} fixed at node 0 of open sectors
-    initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax) -> (X, Z, U) physical
+    initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax, n=None) -> (X, Z, U) physical
     angle_states: tuple[int, ...] = ()  # states whose reference is an angle, unwrapped along the mesh
     lateral_periodic: bool = False  # closed laps: add n_N = n_0 (a model whose n is not a state)
     vertical_states: tuple[int, ...] = ()  # the stiff vertical subsystem a mapped start is projected onto

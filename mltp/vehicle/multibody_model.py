@@ -5,7 +5,7 @@ double-wishbone joints (`mltp.vehicle.suspension`), the tyre contact of `mltp.ve
 the external wrenches of sec. 2.4:
 
 - wheel k (eq. 17): tyre wrench, drive torque T_d (rear) and brake torque T_b about y_h, from
-  `double_track.wheel_torques(T, brake_balance)` (eq. 18, the same smoothed split);
+  `double_track.wheel_torques(T, brake_balance, eps)` (eq. 18, the same smoothed split);
 - knuckle k (eq. 19): the brake reaction -T_b about y_h;
 - chassis (eq. 20): the drive reactions -T_d moved to {B} with Ad*_{g_bh}, and the aero forces
   in wind axes (`aero_forces`): drag D = q cd against the car's velocity through the air at its
@@ -30,6 +30,7 @@ stops, and the chassis' compliance.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -46,6 +47,7 @@ from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
 from mltp.vehicle.multibody import CORNERS, N_STATES, STATE_NAMES, MultibodyParams, aba
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
 from mltp.vehicle.suspension import SuspensionSetup
+from mltp.vehicle.scales import car_scales
 
 STATE_UNITS: tuple[str, ...] = (
     ("m",) * 3 + ("rad",) * 3 + ("m/s",) * 3 + ("rad/s",) * 3 + ("m",) * 4 + ("m/s",) * 4
@@ -97,6 +99,7 @@ class MultibodyVehicle:
             radial_stiffness=k_t,
             radial_damping=suspension.tyre_radial_damping,
             unloaded_radius=car.wheel_radius + 0.25 * weight / k_t,  # loaded radius at rest: R
+            load_eps=car_scales(car).load_eps,
         )
         return cls(car, tree, contact, suspension.spring_rate, suspension.damping, cog)
 
@@ -104,7 +107,7 @@ class MultibodyVehicle:
         """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated); v_air: the
         car's CoM velocity through the air (at rest) in {B}."""
         car = self.car
-        torques, t_drive = wheel_torques(T, sp["brake_balance"])
+        torques, t_drive = wheel_torques(T, sp["brake_balance"], car_scales(car).torque_split_eps)
         drive = [0.0, 0.0, 0.5 * t_drive, 0.5 * t_drive]
         brake = [torques[k] - drive[k] for k in range(4)]
         tau = ca.vertcat(*[
@@ -144,8 +147,7 @@ class MultibodyVehicle:
         return x_dot, contacts, t_drive
 
     def frictionless(self) -> TyreContact:
-        t = self.tyre
-        return TyreContact(None, t.radial_stiffness, t.radial_damping, t.unloaded_radius)
+        return dataclasses.replace(self.tyre, mf=None)
 
     def accelerations_function(self, friction: bool) -> ca.Function:
         """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4), R_l (4):
@@ -370,15 +372,17 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         fixed.update({I_OMEGA + k: float(st[I_OMEGA + k]) for k in range(4)})
         return fixed
 
-    def initial_guess(frames, v, kappa, ax_guess):
-        """Centre-line guess: speed v, yaw rate v kappa, the static suspension travel and tyre
-        deflection under the downforce of v (a Newton solve per node), wheels rolling (v / R_l)."""
+    def initial_guess(frames, v, kappa, ax_guess, n=None):
+        """Guess at lateral offsets n (default the centre line): speed v, yaw rate v kappa, the static
+        suspension travel and tyre deflection under the downforce of v (a Newton solve per node),
+        wheels rolling (v / R_l)."""
         m = len(frames.s)
+        n = np.zeros(m) if n is None else n
         xg = np.zeros((m, N_STATES))
         for k in range(m):
             st = static(float(v[k]))
             xg[k, :12] = place_chassis(frames.rotation[k], frames.origin[k], frames.euler_zyx[k, 0],
-                                       frames.omega[k], 0.0, 0.0, v[k], 0.0, v[k] * kappa[k], st)
+                                       frames.omega[k], n[k], 0.0, v[k], 0.0, v[k] * kappa[k], st)
             xg[k, I_Z:I_Z + 4] = st[I_Z:I_Z + 4]
             xg[k, I_OMEGA:I_OMEGA + 4] = st[I_OMEGA:I_OMEGA + 4]
         ug = np.column_stack([car.mass * ax_guess * car.wheel_radius,
