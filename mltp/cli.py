@@ -130,6 +130,10 @@ def solve(
                 out.print(f"{name}: optimum {m.attrs['optimized_parameter']} = {m.attrs['optimized_value']:.6g}")
             if m.sensitivities:
                 out.print(_sensitivity_table(name, m.sensitivities))
+            if "worst_violation_s" in m.attrs:
+                out.print(f"{name}: not converged; the largest constraint violation, "
+                          f"{m.attrs['worst_violation']:.3g} (scaled), is at s = {m.attrs['worst_violation_s']:.0f} m "
+                          f"({m.attrs['worst_violation_row']} row)", markup=False)
     raise typer.Exit(0 if result.converged else 1)
 
 

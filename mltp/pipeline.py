@@ -35,6 +35,7 @@ from typing import Callable
 
 import numpy as np
 
+from mltp import driveability
 from mltp.config import LoadedRun
 from mltp.config.build import build_suspension
 from mltp.config.errors import InputError, Problem
@@ -45,6 +46,7 @@ from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
 from mltp.ocp.solver import CONVERGED, IterationInfo, Solver, SolverOutput
 from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
+from mltp.ocp.violation import RowViolation, worst_rows
 from mltp.ocp.warmstart import cold_trajectory, resample, resample_multipliers
 from mltp.results.h5io import read_trajectory
 from mltp.results.result import Channel, ModelResult, SolveResult
@@ -58,6 +60,9 @@ from mltp.vehicle.scales import car_scales
 
 COARSE_FACTOR = 4  # continuation: the coarse mesh has N / COARSE_FACTOR intervals
 COARSE_MIN_INTERVALS = 40
+#: the continuation's coarse mesh only starts the fine one: its control-rate weights are this many times
+#: the run's, to damp the interval-to-interval sawtooth that constant controls on long intervals admit
+COARSE_RATE_WEIGHT_FACTOR = 10.0
 MODELS = ("dt", "aba")
 
 Progress = Callable[[str, IterationInfo], None]
@@ -75,6 +80,7 @@ class StageOutput:
     first_try: tuple[str, int] | None = None  # (status, iterations) of a failed first try (`_stage`)
     projection: Projection | None = None  # of a start not solved on this mesh (`start_vector`)
     dual_start: dict | None = None  # the multipliers resampled from another mesh (`start_multipliers`)
+    worst: list[RowViolation] = dataclasses.field(default_factory=list)  # a failed solve's largest violations
 
 
 def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
@@ -111,7 +117,8 @@ def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progr
     w0, projection = start_vector(tr, solver, guess, p, project)
     duals, dual_start = start_multipliers(tr, solver, w0, p, source) if primal_warm else (None, None)
     out, first_try = _solve_or_retry_cold(_solve_from(solver, w0, p, duals, pushed, report), primal_warm)
-    return StageOutput(tr, out, tr.unpack(out.w), first_try, projection, dual_start)
+    worst = [] if out.converged else worst_rows(tr, solver.jacobian(out.w, p)[0])
+    return StageOutput(tr, out, tr.unpack(out.w), first_try, projection, dual_start, worst)
 
 
 def _solve_from(solver: Solver, w0: np.ndarray, p: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None,
@@ -219,8 +226,8 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
         s_coarse = np.interp(np.linspace(0, frames.n_intervals, n_coarse + 1),
                              np.arange(frames.n_intervals + 1), frames.s)
         coarse_frames = ribbon.frames(s_coarse)
-        coarse = _stage(model, car, coarse_frames, settings, cold_trajectory(model, car, coarse_frames, col, v0),
-                        p, f"{model.name} coarse", progress)
+        coarse = _stage(model, car, coarse_frames, coarse_settings(settings),
+                        cold_trajectory(model, car, coarse_frames, col, v0), p, f"{model.name} coarse", progress)
         info.update(coarse_iterations=coarse.out.iterations, coarse_nodes=n_coarse + 1,
                     coarse_status=coarse.out.status)
         guess = resample(coarse.traj, coarse_frames.s, col, frames.s, col)
@@ -229,6 +236,14 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
         guess = cold_trajectory(model, car, frames, col, v0)
     return _stage(model, car, frames, settings, guess, p, model.name, progress, primal_warm=primal_warm,
                   pushed=primal_warm, source=coarse), info
+
+
+def coarse_settings(settings: RunSettings) -> RunSettings:
+    """The settings of the continuation's coarse mesh: rate weights COARSE_RATE_WEIGHT_FACTOR times the run's."""
+    o = settings.objective
+    return dataclasses.replace(settings, objective=dataclasses.replace(
+        o, steer_rate_weight=COARSE_RATE_WEIGHT_FACTOR * o.steer_rate_weight,
+        torque_rate_weight=COARSE_RATE_WEIGHT_FACTOR * o.torque_rate_weight))
 
 
 def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dict[str, Channel]:
@@ -280,7 +295,7 @@ def _model_result(model: VehicleModel, stage: StageOutput, p, wall: float, info:
         channels=node_channels(model, stage, p),
         sensitivities=dict(sensitivities or {}),
         attrs={"objective": stage.out.objective, "stage_wall_s": stage.out.wall_s, **info, **_first_try_attrs(stage),
-               **projection_attrs(stage.projection), **(stage.dual_start or {}),
+               **projection_attrs(stage.projection), **(stage.dual_start or {}), **violation_attrs(stage.worst),
                "collocation": f"{settings.mesh.scheme}-{settings.mesh.degree}", "road": settings.mesh.road,
                **{f"time_{k}_s": v for k, v in stage.out.timings.items()}},
     )
@@ -290,6 +305,14 @@ def _first_try_attrs(stage: StageOutput) -> dict:
     if stage.first_try is None:
         return {}
     return {"first_try_status": stage.first_try[0], "first_try_iterations": stage.first_try[1]}
+
+
+def violation_attrs(worst: list[RowViolation]) -> dict:
+    """Where a failed solve's constraint violation is largest: arc length, row kind and name, size."""
+    if not worst:
+        return {}
+    w = worst[0]
+    return {"worst_violation_s": w.s, "worst_violation_row": f"{w.kind} {w.name}", "worst_violation": w.violation}
 
 
 def projection_attrs(projection: Projection | None) -> dict:
@@ -332,6 +355,8 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     name = model or run.settings.model
     _check_model(run, name)
     frames = mesh_frames(run)
+    driveability.check(run.car, frames, run.settings.start.speed, str(run.car_source), str(run.track_source),
+                       str(run.config_path))
     result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=frames)
     dt = double_track.build(run.car)
     p = setup_vector(run.car)

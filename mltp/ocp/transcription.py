@@ -152,7 +152,7 @@ def _point_function(model: VehicleModel) -> ca.Function:
     f, alg = model.dynamics(ref + S * xt, zt * ca.DM(model.alg_scale), ut * ca.DM(model.control_scale), road, p)
     # -(h f) / (S h_ref) with h = h_ref * ht: h_ref cancels, so the function (and its compiled
     # derivatives, cached on disk) is the same for every mesh of a car
-    res = ca.vertcat(-ht * f / S, alg / ca.DM(model.alg_scale))
+    res = ca.vertcat(-ht * f / (S * ca.DM(model.collocation_row_scale)), alg / ca.DM(model.alg_scale))
     return ca.Function("point", [xt, zt, ut, ht, road, ref, p], [res])
 
 
@@ -173,10 +173,11 @@ def _linear_function(model: VehicleModel, col: Collocation, h_scale: float) -> c
     rows, and (Legendre only) the continuity x_{k+1} - p_k(1)."""
     nz, d = model.nz, col.degree
     S = ca.DM(model.state_scale)
+    rows = S * ca.DM(model.collocation_row_scale) * h_scale
     xt0, xtc, xt1, ref0, ref1, pts = _interval_symbols(model, col)
     res = []
     for j in range(1, d + 1):
-        res.append(sum(col.C[r, j] * pts[r] for r in range(d + 1)) / (S * h_scale))
+        res.append(sum(col.C[r, j] * pts[r] for r in range(d + 1)) / rows)
         res.append(ca.DM.zeros(nz))
     if not col.ends_at_one:
         res.append((ref1 + S * xt1 - sum(col.D[r] * pts[r] for r in range(d + 1))) / S)

@@ -145,10 +145,14 @@ def build(car: CarParams) -> VehicleModel:
                            ["x", "z", "u", "road", "p"], ["xdot", "alg"])
 
     power = t_drive * 0.5 * (omega[2] + omega[3])
-    path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / scales.corner_load)],
+    # slip ratios on the stable branch of F_x(kappa) (traction control and ABS): beyond the peak the
+    # wheel's spin mode is unstable, with a time constant of I v / (R^2 K_x), far shorter than an interval
+    kappa_peak = tyre.peak_slip_ratio(car.tyre)
+    path = ca.Function("path", [x, z, u, road, p],
+                       [ca.vertcat(power / sp["max_power"], fz / scales.corner_load, ca.vertcat(*kap) / kappa_peak)],
                        ["x", "z", "u", "road", "p"], ["g"])
-    path_lb = np.array([-np.inf, 0, 0, 0, 0])
-    path_ub = np.array([1.0, np.inf, np.inf, np.inf, np.inf])
+    path_lb = np.array([-np.inf, 0, 0, 0, 0] + [-1.0] * 4)
+    path_ub = np.array([1.0, np.inf, np.inf, np.inf, np.inf] + [1.0] * 4)
 
     frame = ca.SX.sym("frame", FRAME_SIZE)
     s_k, _, _ = unpack_frame(frame)
@@ -203,6 +207,8 @@ def build(car: CarParams) -> VehicleModel:
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=np.array([name != "s" for name in STATES]),
+        # the wheel-spin rows in units of the torque scale: I omega_dot against T - R F_x
+        row_scale=np.array([1.0] * 6 + [max(1.0, scales.torque / (car.wheel_inertia * state_scale[6]))] * 4),
         # straight-line running at v0: no sideslip or yaw rate, wheels rolling (omega = v0 / R); left free,
         # the wheels' spin energy is free energy the optimiser dumps into the car at the start
         start_state=lambda v0, x_ref0: {STATES.index("vx"): v0, STATES.index("vy"): 0.0, STATES.index("r"): 0.0,

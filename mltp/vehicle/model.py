@@ -71,8 +71,13 @@ class VehicleModel:
     initial_guess: Callable = field(repr=False)  # (frames, v, kappa, ax, n=None) -> (X, Z, U) physical
     angle_states: tuple[int, ...] = ()  # states whose reference is an angle, unwrapped along the mesh
     lateral_periodic: bool = False  # closed laps: add n_N = n_0 (a model whose n is not a state)
+    row_scale: np.ndarray | None = None  # (nx) each state's collocation rows are divided by this (None: 1)
     vertical_states: tuple[int, ...] = ()  # the stiff vertical subsystem a mapped start is projected onto
     # (heave, pitch, roll, their rates, suspension travels and rates: `mltp.ocp.projection`)
+
+    @property
+    def collocation_row_scale(self) -> np.ndarray:
+        return np.ones(self.nx) if self.row_scale is None else np.asarray(self.row_scale, dtype=float)
 
     @property
     def nx(self) -> int:

@@ -38,26 +38,28 @@ class Trim:
     omega: np.ndarray  # (m, 4) wheel spin rates FL, FR, RL, RR [rad/s]
 
 
-def invert_rising(force, target: np.ndarray, fz: np.ndarray) -> np.ndarray:
-    """The slip s in [-SLIP_RANGE, SLIP_RANGE] at which force(fz, s) = target, on the branch through
-    s = 0 that rises to the positive peak and falls to the negative one (targets beyond PEAK_SHARE of
-    the peaks are held there). `force(fz, slips)` evaluates rows of loads against a grid of slips."""
-    grid = np.linspace(-SLIP_RANGE, SLIP_RANGE, 401)
-    loads, slips = np.broadcast_arrays(fz[:, None], grid[None, :])
-    curves = force(loads.copy(), slips.copy())  # (m, 401)
-    zero = len(grid) // 2
+GRID = np.linspace(-SLIP_RANGE, SLIP_RANGE, 401)
+
+
+def invert_rising(curves: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Per row of `curves` (m, len(GRID)), the force on the slips GRID, the slip at which it equals
+    target: on the branch through slip 0 that rises to the positive peak and falls to the negative
+    one (targets beyond PEAK_SHARE of the peaks are held there)."""
+    zero = len(GRID) // 2
     out = np.empty(len(target))
     for i, row in enumerate(curves):
         hi = zero + int(np.argmax(row[zero:]))
         lo = int(np.argmin(row[:zero + 1]))
         branch = row[lo:hi + 1]
         goal = np.clip(target[i], PEAK_SHARE * branch[0], PEAK_SHARE * branch[-1])
-        out[i] = np.interp(goal, np.maximum.accumulate(branch), grid[lo:hi + 1])
+        out[i] = np.interp(goal, np.maximum.accumulate(branch), GRID[lo:hi + 1])
     return out
 
 
-def _dm(value) -> np.ndarray:
-    return np.asarray(value, dtype=float)
+def _on_grid(force, fz: np.ndarray) -> np.ndarray:
+    """force(loads, slips) for each load (rows) against GRID (columns)."""
+    loads, slips = np.broadcast_arrays(fz[:, None], GRID[None, :])
+    return np.asarray(force(loads.copy(), slips.copy()), dtype=float)
 
 
 def trim(car: CarParams, v: np.ndarray, kappa: np.ndarray, a_x: np.ndarray, gravity: np.ndarray,
@@ -77,17 +79,14 @@ def trim(car: CarParams, v: np.ndarray, kappa: np.ndarray, a_x: np.ndarray, grav
     torques = wheel_torques(T)  # (m, 4)
     camber = np.array([car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear])
 
-    def fx(fz_, k_):
-        return _dm(tyre.pure_longitudinal(car.tyre, fz_, k_, 0.0))
-    slip_ratio = np.column_stack([invert_rising(fx, torques[:, i] / R, fz[:, i]) for i in range(4)])
+    slip_ratio = np.column_stack([
+        invert_rising(_on_grid(lambda f_, k_: tyre.pure_longitudinal(car.tyre, f_, k_, 0.0), fz[:, i]), torques[:, i] / R)
+        for i in range(4)])
 
-    axle = np.column_stack([Y * car.b / car.wheelbase] * 2 + [Y * car.a / car.wheelbase] * 2)
-    share = fz / np.column_stack([fz[:, 0] + fz[:, 1]] * 2 + [fz[:, 2] + fz[:, 3]] * 2)
-    slip_angle = np.column_stack([
-        invert_rising(lambda f_, a_, c=camber[i]: _dm(tyre.pure_lateral(car.tyre, f_, a_, c)),
-                      axle[:, i] * share[:, i], fz[:, i]) for i in range(4)])
-    alpha_f = slip_angle[:, :2].mean(axis=1)
-    alpha_r = slip_angle[:, 2:].mean(axis=1)
+    def lateral(i):
+        return _on_grid(lambda f_, a_: tyre.pure_lateral(car.tyre, f_, a_, camber[i]), fz[:, i])
+    alpha_f = invert_rising(lateral(0) + lateral(1), Y * car.b / car.wheelbase)  # one slip angle per axle
+    alpha_r = invert_rising(lateral(2) + lateral(3), Y * car.a / car.wheelbase)
     r = v * kappa
     v_y = r * car.b - alpha_r * v
     delta_w = alpha_f + (v_y + r * car.a) / v

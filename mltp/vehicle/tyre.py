@@ -79,3 +79,15 @@ def peak_friction(mf: MagicFormula, fz) -> tuple:
     """Peak friction coefficients (mu_x, mu_y) at zero camber for load fz (the D/Fz of 4.E11, 4.E23)."""
     dfz = (fz - mf.Fz0) / mf.Fz0
     return mf.pDx1 + mf.pDx2 * dfz, mf.pDy1 + mf.pDy2 * dfz
+
+
+def peak_slip_ratio(mf: MagicFormula, load_range: tuple[float, float] = (0.25, 3.0)) -> float:
+    """The largest slip ratio at which the pure longitudinal force peaks, over loads from
+    load_range[0] to load_range[1] times Fz0: beyond it the wheel's spin is unstable (dFx/dkappa < 0)."""
+    import numpy as np
+    kappa = np.linspace(1e-3, 1.0, 2000)
+    peaks = []
+    for share in np.linspace(*load_range, 12):
+        fx = np.asarray(pure_longitudinal(mf, share * mf.Fz0 * np.ones_like(kappa), kappa, 0.0)).ravel()
+        peaks.append(kappa[int(np.argmax(fx))])
+    return float(max(peaks))
