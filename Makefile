@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-aba bench-sweep regress clean
+.PHONY: demo test bench bench-aba bench-sweep bench-cars regress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -23,6 +23,9 @@ bench: $(STAMP)
 
 bench-aba: $(STAMP)
 	$(BIN)/python benchmarks/bench_aba.py
+
+bench-cars: $(STAMP)
+	$(BIN)/python benchmarks/bench_cars.py --workers 2 --out results/bench_cars
 
 bench-sweep: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweep.py

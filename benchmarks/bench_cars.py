@@ -1,14 +1,15 @@
-"""Benchmark: every shipped car on every closed circuit of ../shared/data/tracks/, double-track,
-closed lap, uniform 3 m spacing, Radau degree 3.
+"""Benchmark: every shipped car on every closed circuit of ../shared/data/tracks/, closed lap,
+uniform 3 m spacing, Radau degree 3; the double-track, or with --model aba the multibody (solved
+after and warm-started from the double-track; the line's figures are the multibody's).
 
 Circuits: the eight racetrack-database circuits, Berlin and Modena (centre line + widths) and the
 full Mount Panorama lap (3D bounds). Prints one line per case,
 BENCH car=C track=T km=L nodes=N variables=NV iterations=K wall_s=W lap_s=S v_max_kmh=V
 max_lat_g=G v_top_kmh=VT status=S
-then a Markdown table (also written to --out DIR/bench_cars.md with the BENCH lines and a plot of
-wall time per km and lap times, bench_cars.png). Cases run in --workers processes side by side.
+then a Markdown table (also written to --out DIR/bench_cars_MODEL.md with the BENCH lines, and a
+plot of wall time per km and lap times, bench_cars_MODEL.png). Cases run in --workers processes side by side.
 Usage: python benchmarks/bench_cars.py [--cars fsae,gt] [--tracks Monza,berlin_2018] [--workers 1]
-       [--out DIR]
+       [--model dt|aba] [--spacing 3] [--out DIR]
 """
 from __future__ import annotations
 
@@ -45,27 +46,27 @@ def track_files(folder: Path, names: set[str] | None) -> list[Path]:
     return out
 
 
-def run_case(car: Path, track: Path, folder: Path, spacing: float) -> dict:
+def run_case(car: Path, track: Path, folder: Path, spacing: float, model: str) -> dict:
     from mltp.config import load_run
     from mltp.pipeline import solve_case
     from mltp.vehicle.scales import top_speed
-    cfg = {"car": str(car), "track": str(track), "model": "dt",
+    cfg = {"car": str(car), "track": str(track), "model": model,
            "mesh": {"spacing_m": spacing, "placement": "uniform", "degree": 3}}
     path = folder / f"run_{car.stem}_{track.stem}.yaml"
     path.write_text(yaml.safe_dump(cfg))
     run = load_run(path)
     t0 = time.perf_counter()
-    m = solve_case(run).models["dt"]
+    m = solve_case(run).models[model]
     wall = time.perf_counter() - t0
     ay = np.asarray(m.channels["extra/ay"].data)
-    return {"car": car.stem, "track": track.stem, "km": run.ribbon.length / 1000.0, "nodes": m.nodes,
+    return {"model": model, "car": car.stem, "track": track.stem, "km": run.ribbon.length / 1000.0, "nodes": m.nodes,
             "variables": m.n_variables, "iterations": m.iterations, "wall_s": wall, "lap_s": m.lap_time,
             "v_max_kmh": 3.6 * float(np.max(m.channels["speed"].data)), "max_lat_g": float(np.max(np.abs(ay))) / 9.81,
             "v_top_kmh": 3.6 * top_speed(run.car), "status": m.status}
 
 
 def bench_line(r: dict) -> str:
-    return (f"BENCH car={r['car']} track={r['track']} km={r['km']:.2f} nodes={r['nodes']} variables={r['variables']} "
+    return (f"BENCH model={r['model']} car={r['car']} track={r['track']} km={r['km']:.2f} nodes={r['nodes']} variables={r['variables']} "
             f"iterations={r['iterations']} wall_s={r['wall_s']:.1f} lap_s={r['lap_s']:.3f} "
             f"v_max_kmh={r['v_max_kmh']:.1f} max_lat_g={r['max_lat_g']:.2f} v_top_kmh={r['v_top_kmh']:.1f} "
             f"status={r['status']}")
@@ -86,7 +87,7 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def plot(rows: list[dict], path: Path) -> None:
+def plot(rows: list[dict], path: Path, model: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -106,7 +107,7 @@ def plot(rows: list[dict], path: Path) -> None:
         ax.grid(axis="y", alpha=0.3)
     axes[0].axhline(10.0, color="k", lw=0.8, ls="--")
     axes[1].legend(fontsize=8)
-    fig.suptitle("mltp bench-cars: double-track, closed laps, 3 m spacing")
+    fig.suptitle(f"mltp bench-cars: {'double-track' if model == 'dt' else 'multibody'}, closed laps")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -118,6 +119,7 @@ def main() -> int:
     ap.add_argument("--tracks", default="", help="comma-separated track file stems (default: every closed circuit)")
     ap.add_argument("--spacing", type=float, default=3.0)
     ap.add_argument("--workers", type=int, default=1)
+    ap.add_argument("--model", choices=("dt", "aba"), default="dt")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench_cars")
     args = ap.parse_args()
     if not DATA.is_dir():
@@ -134,14 +136,15 @@ def main() -> int:
         cases = [(car, track) for track in tracks for car in cars]
         rows = []
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(run_case, car, track, folder, args.spacing) for car, track in cases]
+            futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model) for car, track in cases]
             for future in futures:
                 rows.append(future.result())
                 print(bench_line(rows[-1]), flush=True)
     table = markdown(rows)
     print(table)
-    (args.out / "bench_cars.md").write_text("\n".join(bench_line(r) for r in rows) + "\n\n" + table + "\n")
-    plot(rows, args.out / "bench_cars.png")
+    stem = f"bench_cars_{args.model}"
+    (args.out / f"{stem}.md").write_text("\n".join(bench_line(r) for r in rows) + "\n\n" + table + "\n")
+    plot(rows, args.out / f"{stem}.png", args.model)
     return 0 if all(r["status"] == "converged" for r in rows) else 1
 
 

@@ -5,15 +5,10 @@ The double-track NLP is solved on the configured track-frame mesh. With `solver.
 quarter of the intervals is solved first from the quasi-steady guess, and its solution, resampled
 in arc length, starts the fine mesh: primal and dual where its multipliers, resampled too, are
 nearly stationary there (`start_multipliers`), else as a primal warm start pushed 1e-2 into its
-bounds (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there). Measured before that push (one run each, the
-same lap times to 1e-7 relative): Mount Panorama s = 2000-4000 m at 1 m, 91 coarse + 30 fine
-iterations, 35-38 s, against 64 iterations, 42 s cold; the hill-climb at 1.5 m, 51 + 30, 15 s
-against 61, 27 s; the short sector at 1.5 m, 32 + 40, 3.0 s against 87, 4.1 s. The fine mesh with
-the cold options instead took 56, 40 and 49 iterations. The hill-climb at 1 m is the exception:
-40 + 132 iterations, 82-97 s; with the cold options on the fine mesh 40 + 93, 49.2 s; cold at 1 m
-118, 56.7 s (the same optimum to 2e-8 relative). Its fine solve crawls through the flat-out,
-power-limited entry of the R50 corner after the crest (s = 1378-1395 m). Otherwise the quasi-steady
-guess starts the configured mesh. `--warm-start FILE.h5` resamples an earlier solution instead.
+bounds (`mltp.ocp.solver.PUSHED_BOUND_PUSH`). Continuation is the default because it usually reaches
+the same optimum in fewer iterations than a cold start on the fine mesh, though not on every case
+(see docs/performance.md). Otherwise the quasi-steady guess starts the configured mesh.
+`--warm-start FILE.h5` resamples an earlier solution instead.
 
 `--model aba` solves the double-track first, maps its solution node by node onto the multibody
 model's initial guess (`mltp.ocp.model_mapping.dt_to_aba`: chassis pose and twist, static suspension
@@ -21,9 +16,8 @@ travel, wheel speeds) and solves the multibody NLP on the same mesh; both land i
 meshes finer than `solver.multibody_coarse_spacing_m` the mapping starts a coarser mesh and the
 multibody climbs a ladder of meshes, each with twice the intervals (`multibody_start`), each mesh
 after the first started from the one before, primal and, where `start_multipliers` keeps them,
-dual. With
-`--warm-start FILE.h5` the double-track starts from the file's /dt and the multibody from its /aba
-when the file has one on the same mesh (else from the mapping).
+dual. With `--warm-start FILE.h5` the double-track starts from the file's /dt and the multibody
+from its /aba when the file has one on the same mesh (else from the mapping).
 """
 from __future__ import annotations
 
@@ -104,10 +98,10 @@ def _stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progr
            source: StageOutput | None = None) -> StageOutput:
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
-    into its bounds), unless it ran out of wall time: on the skidpad at N = 40 the warm-start options
-    left the mapped double-track within 5 iterations (infeasibility 1 to 550) and were stopped in the
-    restoration phase (`mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) after 16; the cold ones converged in
-    12. The iterations reported are both tries' (`first_try` keeps the failed one's status and count).
+    into its bounds), unless it ran out of wall time: a primal start that has left its
+    neighbourhood (stopped in the restoration phase, `mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) is
+    better restarted cold than continued (see docs/performance.md). The iterations reported are
+    both tries' (`first_try` keeps the failed one's status and count).
     With `project`, the guess is projected first (`start_vector`); `pushed` (a start some way from
     this NLP's optimum) takes the primal start with `Solver.solve(pushed=True)`. `source`, the stage
     on another mesh that `guess` was resampled from, may start the multipliers too (`start_multipliers`)."""
@@ -144,18 +138,9 @@ def start_multipliers(tr: Transcription, solver: Solver, w0: np.ndarray, p: np.n
     they are nearly stationary at w0; else None (the primal start keeps zero multipliers). Returns
     them and the facts: the ratio of the two Lagrangian gradients and whether they were kept.
 
-    Measured with the single h_scale ratio of commit 8d8846a (the local spacings and the end nodes
-    came later), from a uniform 2 m level's solution at 1 m (the resampled multipliers against zero
-    ones): Mount Panorama s = 2000-4000 m, ratio 4.8, 35 iterations instead of 48 (the same optimum,
-    46.48962), and 35 each time from the level perturbed by 1e-9 relative (three seeds) against 41-43;
-    the hill-climb, ratio 76 (the chassis position's multipliers alternate in sign within the
-    intervals at s = 1196-1210 m, in the sawtoothed R12 hairpin of `level_frames`), and IPOPT with
-    them needed Hessian regularization of 1e0-1e2 and raised the barrier to 1e-2 in its first 16
-    iterations (stopped); with zero multipliers 54. From its level in equal times: ratio 2.35, 22
-    iterations. The double-track's fine mesh from its quarter mesh at 1 m (`bench_aba`): Panorama 18
-    iterations both ways, the hill-climb 63 instead of 79 (80 with the landed density scaling: its gain
-    there is within the spread of the last digits). On the demo's curvature mesh,
-    N = 80 -> 160: ratio 1.07, 25 iterations; from a level in equal times there, ratio 87 (rejected)."""
+    The ratio test (DUAL_START_RATIO) keeps multipliers that save iterations and rejects those far
+    from stationary, such as sign-alternating multipliers of a sawtoothed coarse solution, with
+    which IPOPT regularises the Hessian heavily and raises the barrier (see docs/performance.md)."""
     if source is None:
         return None, None
     lam_w, lam_g = resample_multipliers(source.tr, source.out.lam_w, source.out.lam_g, tr)
@@ -175,23 +160,8 @@ def start_vector(tr: Transcription, solver: Solver, guess: Trajectory, p: np.nda
     equations first (`mltp.ocp.projection`): the mapping balances it point by point, not along the
     mesh, and interpolation does not keep its stiff dynamics either.
 
-    Off by default, because it changes the path more than the work (`benchmarks/bench_aba.py`
-    with and without `--project-start`, the same day, the same sector times): on the hill-climb the
-    2 m level took 36 iterations instead of 110 and the 1 m mesh 42 instead of 49, 274-301 s
-    (three runs) against 466 s; on Mount Panorama the 2 m level took 27 instead of 35, but its solution drifts
-    through the Esses (s = 1760-1790 m, 1.5 rad at the steering wheel against 0.25), an optimum of
-    the coarse mesh that the 1 m mesh leaves in 73-85 iterations instead of 39: 275 s against 146 s
-    in the same quiet hour. (Later: 250.3 s against 384.4 s on the hill-climb, the same hour.)
-    Projecting only the 1 m mesh's start on Panorama, from the unprojected 2 m solution: 34
-    iterations instead of 39, but the projection's 6 Newton steps took 14.5 s: 94.1 s in all, against
-    94.7 s for 38 iterations from an unprojected start the same hour. With the Levenberg-Marquardt
-    safeguard (on another machine, where the same code takes other paths): the hill-climb with the
-    setting 295 s against 408 s before it (2 m level 51 iterations both times; the 1 m start's
-    projection, which had stopped at once, 15 iterations, and the 1 m mesh 38 iterations instead of
-    87); projecting only the hill-climb's 1 m start, after an unprojected 2 m level (114 iterations,
-    168 s), left the 1 m mesh past 50 iterations; only Panorama's 1 m start (with a variant that went
-    to Levenberg-Marquardt after one rejected full Newton step): 36 iterations instead of 42, but 30
-    projection iterations (about 55 s, to 3e-2) against the 24 s saved."""
+    Off by default: it changes IPOPT's path more than the work, helping on some tracks and leading
+    to a slower path on others (see docs/performance.md)."""
     w0 = tr.pack(guess)
     if not project or not solver.settings.project_start or not tr.model.vertical_states:
         return w0, None
@@ -377,7 +347,7 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     if name == "aba":
         earlier = _earlier_solution(warm_start, "aba")
         if earlier is not None and not _same_mesh(earlier[1], frames.s):
-            earlier = None  # resampled onto another mesh it started worse than the mapping (283 vs 41 iterations)
+            earlier = None  # on another mesh the mapping is the better start (see docs/performance.md)
         aba_source = f"{warm_start}:/aba" if earlier is not None else "dt"
         aba = _multibody(run)
         if optimize is not None:  # the double-track above stays at the configured setup: it starts the multibody
@@ -424,29 +394,16 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
     the last level solved (whose multipliers may start the fine mesh: `start_multipliers`).
 
     Mapped node by node onto the fine mesh, the double-track is a poor start for the stiff multibody
-    NLP: at 1.0 m on Mount Panorama it did not converge in an hour, and with today's rate weights and
-    MUMPS options it was still drifting after 50 iterations (inf_pr 3e2, 48.47 s). So the mapping
-    starts the coarsest mesh of `ladder_nodes` (under a uniform mesh its nodes in equal double-track
-    times: `level_frames`), and each solution, resampled, starts the mesh with twice the intervals.
-    A coarse level that does not converge ends the ladder and the fine mesh starts from the mapping.
-    Each level's start is pushed into its bounds, the fine mesh's is not
-    (`mltp.ocp.solver.PUSHED_BOUND_PUSH`, measured there), and each level stops at looser tolerances
-    (`level_settings`).
+    NLP (see docs/performance.md). So the mapping starts the coarsest mesh of `ladder_nodes` (under
+    a uniform mesh its nodes in equal double-track times: `level_frames`), and each solution,
+    resampled, starts the mesh with twice the intervals. A coarse level that does not converge ends
+    the ladder and the fine mesh starts from the mapping. Each level's start is pushed into its
+    bounds, the fine mesh's is not (`mltp.ocp.solver.PUSHED_BOUND_PUSH`), and each level stops at
+    looser tolerances (`level_settings`).
 
     With the default coarse spacing, 2.5 m, a 1 m mesh has one level, 2 m, which the mapping starts
-    directly (`benchmarks/bench_aba.py`, two runs per track, the same iteration counts in both): on
-    Panorama s = 2000-4000 m 49 iterations there and 39 at 1 m, 259-260 s in all (46.472 s); on the
-    hill-climb 69 and 48 iterations, 359-369 s (50.127 s). (Panorama later, with the double-track's
-    continuation, one BLAS thread and the mapping of all points at once: 35 and 41 iterations,
-    189.5 s; with the residuals compiled too, 35 and 39, 154.5 s. The hill-climb then: 110 and 49,
-    494 s, its double-track 40 + 132 iterations: both models slide into the R12 hairpin (s = 1140-
-    1170 m), braking with 23 degrees of road-wheel steer still on the straight and the wheels at
-    35-80 % slip, and the mapped start's largest residual there is 3.9e3 against 3.2e2 on
-    Panorama.) With the former 5 m (levels 4 m and 2 m):
-    Panorama 72 + 36 + 44 iterations, 324 s, the same optimum (one run, the same day); the hill-climb
-    248 + 296 + 67, 22 minutes, 50.13 s (an earlier session). Before the rate-weight and MUMPS changes
-    the mapping at 2.5 m had taken 204 iterations into a slow local optimum of Panorama (steering
-    sawing in the Esses, 47.49 s)."""
+    directly; the default was chosen over a coarser ladder (levels 4 m and 2 m from 5 m) by
+    measurement (see docs/performance.md)."""
     settings = run.settings
     col = collocation(settings.mesh.scheme, settings.mesh.degree)
     levels = ladder_nodes(frames.n_intervals, float(frames.s[-1] - frames.s[0]),
@@ -482,19 +439,10 @@ LEVEL_TOLERANCES = {"tol": 1e-3, "constr_viol_tol": 1e-1, "compl_inf_tol": 1e-3}
 
 def level_settings(settings: RunSettings) -> RunSettings:
     """The settings of a coarse level of `multibody_start`: IPOPT stops at LEVEL_TOLERANCES (or at
-    the run's own, where looser), because the level only starts the next mesh, whose start differs
-    from the level's optimum by far more (the resampling: the largest collocation residual of
-    Panorama's 1 m start 2.9e2). IPOPT options the user set explicitly keep their values.
-
-    Measured (level in equal times, then the 1 m mesh from its primal and dual solution; the
-    double-track as solved and perturbed by 1e-9 relative with two seeds), iterations level + 1 m
-    with the run's tolerances (1e-6; 1e-4 on the violation and complementarity) against these:
-    Mount Panorama s = 2000-4000 m 38 + 44, 38 + 45, 38 + 43 against 32 + 40, 33 + 33, 32 + 32 (KKT
-    factorizations 66 + 64 against 60 + 63, 61 + 44, 59 + 43); the hill-climb 55 + 22, 53 + 22,
-    53 + 22 against 51 + 16, 49 + 16, 49 + 17; the same optima (1 m objectives 46.48962 and
-    50.15593). The demo at N = 160 with a 5 m coarse spacing: 31 + 25 against 28 + 19. Looser still
-    (1e-2, violation 1, complementarity 1e-2) Panorama took 30 + 30, but the hill-climb's level
-    stopped after 11 iterations, 1.0 s above its optimum, and its 1 m mesh took 47."""
+    the run's own, where looser), because the level only starts the next mesh, whose resampled
+    start differs from the level's optimum by far more than these tolerances. IPOPT options the
+    user set explicitly keep their values. LEVEL_TOLERANCES are the loosest that still leave a level
+    close enough to its optimum to start the next mesh well (see docs/performance.md)."""
     solver = settings.solver
     tol = max(solver.tol, LEVEL_TOLERANCES["tol"])
     extra = {k: v for k, v in LEVEL_TOLERANCES.items() if k != "tol"} | dict(solver.extra_options)
@@ -508,21 +456,9 @@ def level_frames(run: LoadedRun, frames: TrackFrames, dt_traj: Trajectory, n: in
     where the wheels' vertical dynamics are stiffest against the interval's duration; under a
     curvature placement (dense in the corners already) it is placed like the run's mesh.
 
-    Uniform in arc length instead (the 1 m mesh's halves), the hill-climb's 2 m level spent 0.12 s
-    per interval in the R12 hairpin at 15 m/s, and its suspension rates came out sawtoothed there
-    (-0.18 m/s at the nodes, +0.02 at the collocation points), 4 mm off their quasi-static travel:
-    resampled, the 1 m start's largest collocation residual (997, s = 1207 m) took 20 iterations of
-    steps cut to 1e-4-1e-2 by the fraction-to-the-boundary rule, and its multipliers were not kept
-    (`start_multipliers`, ratio 76). In equal times (`benchmarks/bench_aba.py`, one run each, this
-    machine, before `level_settings`): the hill-climb's level 55 iterations, the 1 m mesh 22 from
-    its multipliers (ratio 2.35), 40.2 + 142.6 s, against 76 and 127 (53.0 + 574.7 s) with uniform
-    levels the same day and 66 and 54 (282.3 s) in the previous session; from the double-track
-    perturbed by 1e-9 relative (two seeds) 53 and 22 both times. Panorama's level 38 iterations, the
-    1 m mesh 44 (ratio 3.09), 19.0 + 166.6 s, against 67 and 34 (15.2 + 185.1 s) with uniform
-    levels; perturbed, 38 and 45, 38 and 43 (uniform levels: 51-54 level iterations). On the demo's
-    curvature mesh at N = 160 a level of 80 in equal times left multipliers that were not kept
-    (ratio 87) and 89 iterations at N = 160, against 31 + 25 (ratio 1.07) from a level placed like
-    the mesh, and 36 directly."""
+    Both rules were chosen by measurement: equal arc lengths let the suspension rates sawtooth in
+    slow hairpins, and equal times on a curvature mesh leave multipliers that `start_multipliers`
+    rejects (see docs/performance.md)."""
     if run.settings.mesh.placement != "uniform":
         return mesh_frames(run, nodes=n)
     t = np.concatenate([[0.0], np.cumsum(dt_traj.h)])
@@ -537,10 +473,9 @@ def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
                      aba: VehicleModel, p: np.ndarray, progress: Progress | None,
                      earlier: tuple[Trajectory, np.ndarray, Collocation] | None) -> tuple[StageOutput, dict]:
     """The multibody NLP on the double-track's mesh, started from an earlier multibody solution on
-    the same mesh (`--warm-start` of a file with an /aba group: 5 iterations instead of 43 after a
-    brake-balance change on the demo at N = 40), else from the double-track solution mapped node by
-    node (quasi-static suspension, pitch and roll balanced at every collocation point, through the
-    mesh ladder of `multibody_start`). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
+    the same mesh (`--warm-start` of a file with an /aba group), else from the double-track solution
+    mapped node by node (quasi-static suspension, pitch and roll balanced at every collocation
+    point, through the mesh ladder of `multibody_start`). Either start is primal only (`Solver.solve(primal_warm=True)`)."""
     settings = run.settings
     if earlier is not None:
         traj, s_old, col_old = earlier
@@ -569,7 +504,7 @@ def _solve_optimized(run: LoadedRun, model: VehicleModel, frames: TrackFrames, p
     """The NLP extended by the parameter `opt.key` in [opt.lo, opt.hi], warm-started (primal and dual)
     from the fixed-parameter solution (`fixed_solve`) at the nominal value clipped into the bounds, so
     that the optimum lies in that solution's basin (a cold start of the extended NLP can land in a
-    slower local optimum: measured 8.724 s against 8.673 s at the nominal aero balance)."""
+    slower local optimum)."""
     settings = run.settings
     t0 = time.perf_counter()
     tr = _transcribe(model, run.car, frames, settings)

@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import math
+
+import numpy as np
 from pathlib import Path
 
 import pytest
@@ -73,12 +75,19 @@ def test_residuals_below_the_suspension_fit_bounds(tmp_path):
     """A car with the fit tests' corner and grid (travel +-30 mm, delta +-1.5 rad) reports residuals
     below the bounds of tests/test_suspension_fit.py::test_cubic_fit_residuals on every corner."""
     corner = {f"{k}_m": list(v) for k, v in vars(FRONT_LEFT).items() if k != "rack_gain"}
-    rear = {k: [v[0] - 1.55, v[1], v[2]] for k, v in corner.items()}
+
+    def placed(points, centre):  # the corner translated so that its wheel centre is `centre`
+        shift = np.subtract(centre, points["wheel_centre_m"])
+        return {k: [float(c) for c in np.add(v, shift)] for k, v in points.items()}
 
     def edit(data):
+        ch, radius = data["chassis"], data["wheels"]["radius_m"]
+        b = ch["wheelbase_m"] - ch["cog_to_front_axle_m"]
+        front = placed(corner, [ch["cog_to_front_axle_m"], ch["track_front_m"] / 2, radius])
+        rear = placed(corner, [-b, ch["track_rear_m"] / 2, radius])
         data["steering"]["max_steering_wheel_deg"] = math.degrees(DELTA[-1])
         sus = data["suspension"]
-        sus["front"]["left"] = {**corner, "rack_gain_m_per_rad": FRONT_LEFT.rack_gain}
+        sus["front"]["left"] = {**front, "rack_gain_m_per_rad": FRONT_LEFT.rack_gain}
         sus["rear"]["left"] = {**rear, "rack_gain_m_per_rad": 0.0}
         sus["travel_m"] = [float(Z[0]), float(Z[-1])]
 

@@ -49,6 +49,7 @@ def build_car(car: CarFile) -> CarParams:
         max_brake_torque=car.brakes.max_torque_Nm,
         max_drive_torque=car.powertrain.max_torque_Nm,
         max_power=car.powertrain.max_power_W,
+        slip_control=car.powertrain.slip_control,
         tyre=MagicFormula(
             Fz0=tyre.Fz0_N,
             **tyre.longitudinal.model_dump(),

@@ -95,6 +95,11 @@ class Powertrain(_Schema):
     drive: Literal["rear_open_differential"] = _f(
         "driveline layout: rear_open_differential (rear-wheel drive, equal torque left and right)"
     )
+    slip_control: bool = _f(
+        "traction control and ABS: every wheel's slip ratio stays within the slip at which its tyre's "
+        "longitudinal force peaks (the stable branch of F_x); false lets a wheel spin up or lock past it",
+        default=True,
+    )
 
 
 class TyreLongitudinal(_Schema):
@@ -361,8 +366,8 @@ class Solver(_Schema):
     project_multibody_start: bool = _f(
         "before each multibody solve from the mapped double-track or a resampled coarser solution, re-solve the "
         "start's vertical states (chassis height, pitch, roll, their rates, suspension travels and rates) on their "
-        "collocation equations (Newton, safeguarded by Levenberg-Marquardt); on the shipped hill-climb its 2 m "
-        "level takes 36-51 iterations instead of 110-114, on Mount Panorama a slower path (README) [-]",
+        "collocation equations (Newton, safeguarded by Levenberg-Marquardt); off by default: it helps on some "
+        "tracks and leads to a slower path on others (docs/performance.md) [-]",
         default=False)
     threads: int = _f("threads for the mapped derivative evaluations [-]", default=2, ge=1, le=64)
     compile: bool = _f(

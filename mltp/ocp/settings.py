@@ -29,20 +29,13 @@ class StartSettings:
 class ObjectiveSettings:
     """Cost = sum h_k + control-rate penalties (paper eq. 30, with the lap time, not h_k^2).
 
-    The penalties also condition the NLP. The multibody on Mount Panorama at 4 m, from the mapped 1 m
-    double-track, with weights of 1e-3: within 0.005 % of its final sector time after about 85
-    iterations, then IPOPT cycled (full steps, the suspension rows of two intervals violated by 1.6)
-    until it converged after 447. With 1e-2: 44 iterations, the sector time 0.008 % longer (46.4392
-    against 46.4354 s); with 1e-1: 25, +0.04 %. (MUMPS at its default ordering in these runs.)
+    The penalties also condition the NLP: smaller weights let IPOPT cycle on the multibody's
+    suspension rows, larger ones lengthen the lap more.
 
     The penalty is per interval, as in the paper, so on a finer mesh the same weight holds a smooth
     control less (its sum tends to w ds * integral of (dU/ds)^2 over s, ds the node spacing) while it
-    still damps a sawtooth as much. On the hill-climb at 1 m the double-track (its 4 m mesh, then
-    the 1 m one) took 40 + 132 iterations, 97 s, with 1e-2; 32 + 33, 28.5 s, with 2e-2 (sector time
-    50.2258 against 50.2055 s); 30 + 29 with 4e-2. The 2e-2 solution then took 72 more iterations to
-    reach the 1e-2 optimum, so a weight homotopy does not pay. The
-    multibody's 1 m mesh from the same (1e-2) 2 m solution took 67 iterations with 2e-2 against 42,
-    and with 2e-2 on every mesh the hill-climb's 1 m mesh was past 100, so 1e-2 stays the default.
+    still damps a sawtooth as much. The default 1e-2 balances conditioning against that lap-time
+    bias on both models; a homotopy in the weight does not pay (see docs/performance.md).
     """
 
     steer_rate_weight: float = 1e-2  # on ((delta_k - delta_{k-1}) / delta_scale)^2

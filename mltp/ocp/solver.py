@@ -97,28 +97,19 @@ class _ProgressCallback(ca.Callback):
 STARTS = ("cold", "warm", "primal", "pushed")
 
 #: How far the "pushed" start is pushed into its bounds, for primal and dual variables alike (IPOPT's
-#: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP:
-#: - the double-track's fine mesh from its 4 m continuation mesh, at 1 m, the same optimum each time
-#:   (to 1e-7 relative): the hill-climb 141 iterations (76-80 s) with the primal start's 1e-6, 97
-#:   (50 s) with 1e-3, 75 (36 s) with 1e-2; Mount Panorama s = 2000-4000 m 31 (13.8 s), 82 (40 s)
-#:   and 18 (8.1 s);
-#: - the multibody's coarse levels (`mltp.pipeline.multibody_start`): from the mapped double-track
-#:   on Panorama's 2 m level, 53 iterations instead of 90 (1e-6), the same optimum (46.468348), the
-#:   hill-climb's 58 instead of 61; at 1e-6 the first iterations crawl, alpha_pr 3e-5 to 4e-2, cut
-#:   by the fraction-to-the-boundary rule at variables that sit 1e-6 from their bounds.
-#: The multibody's fine mesh keeps 1e-6: its start resampled from the 2 m level, pushed, sent the
-#: hill-climb's 1 m mesh to an objective of 53.5 and a barrier of 10^1.5 in its first step, and it
-#: was still at inf_pr 29 after 75 iterations (288 s), stopped soon after; at 1e-6 it took 79 in all.
-#: With the 25 N m torque split, from the same 2 m solutions: Panorama 48 iterations at 1e-6, 39 at
-#: 1e-2, 147 at 1e-4; the hill-climb 54 at 1e-6, 99 at 1e-2 (the same optima).
+#: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP: the
+#: double-track's fine mesh from its continuation mesh, and the multibody's coarse levels
+#: (`mltp.pipeline.multibody_start`). At the primal start's 1e-6 their first iterations crawl, the
+#: steps cut by the fraction-to-the-boundary rule at variables that sit 1e-6 from their bounds.
+#: The multibody's fine mesh keeps the primal start's 1e-6: pushed, a start resampled from the last
+#: level is thrown far from the optimum in the first step. The value 1e-2 and both uses were chosen
+#: by measurement (see docs/performance.md).
 PUSHED_BOUND_PUSH = 1e-2
 
-#: A primal start that falls into IPOPT's restoration phase has left its neighbourhood: on the closed
-#: skidpad lap of the multibody at N = 40 the mapped double-track did so at iteration 5 and spent 210
-#: iterations there, 380 in all, and ended in either the steady optimum (4.7030 s) or a non-steady
-#: one (4.7134 s) depending on the rounding inside MUMPS's BLAS; stopped after this many, the cold
-#: retry (`mltp.pipeline._solve_or_retry_cold`) converges to the steady one, 28 iterations in all
-#: (16 + 12), with one BLAS thread and with two.
+#: A primal start that falls into IPOPT's restoration phase has left its neighbourhood, and where
+#: the restoration leads can depend on the rounding inside MUMPS's BLAS; after this many successive
+#: restoration iterations the solve stops, for the cold retry (`mltp.pipeline._solve_or_retry_cold`),
+#: which reaches the optimum reproducibly (see docs/performance.md).
 PRIMAL_MAX_RESTO_ITER = 10
 
 
@@ -141,22 +132,10 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
     }
     if settings.linear_solver == "mumps":
         # quasi-dense approximate minimum degree ordering (ICNTL(7) = 6) with a pivot tolerance of 1e-3:
-        # on the multibody at 1 m on Mount Panorama, 6 iterations from one start spent 40 s in the KKT
-        # solves with MUMPS's own choice (METIS) and IPOPT's pivot tolerance 1e-6, 24 s with METIS and
-        # 1e-4, 10 s with this. The ordering at 1e-6 left the double-track on the short sector at N = 80
-        # at 3,000 iterations (72 with METIS, 71 with this); at 1e-4 a warm-started multibody at N = 40
-        # in test_sensitivity ended Infeasible_Problem_Detected. Over 10 iterations from the 2 m level's
-        # solution (KKT wall, one run each, or the median of three): AMD (0) 15.4 s, AMF (2) 24.7, PORD
-        # (4) 19.7, METIS (5) 19.3, this 15.0 (of 3); without MUMPS's maximum-weight matching
-        # (mumps_permuting_scaling = 0) 12.1 s (of 3), but end to end that changed the iterates enough to
-        # take the Panorama 2 m level 53 iterations instead of 35 (184 s against 159 s in all, the same
-        # hour) and the hill-climb's 2 m level past 150 instead of 110, so it is left at MUMPS's choice.
-        # MKL PARDISO instead (PyPI `mkl`, loaded through IPOPT's `pardisolib` by a shim to the
-        # pardiso-project calling convention, not kept): 0.42-0.68 s per numerical factorization of the
-        # hill-climb's 1 m KKT pattern (310,957 rows, 21-26 M factor entries), but 26-53 perturbed pivots
-        # each time despite its matching and scaling, and on the demo's KKT matrices wrong inertia and
-        # back-solves with relative residuals up to 91; IPOPT with it stopped on the demo's coarse mesh
-        # after 3,164 iterations (Invalid_Number_Detected).
+        # the fastest KKT solves on the multibody's meshes that kept both models converging; MUMPS's
+        # maximum-weight matching (mumps_permuting_scaling) stays at MUMPS's choice, since turning it
+        # off changes the iterates for the worse. MKL PARDISO is not offered: on these KKT matrices
+        # it perturbs pivots and reports wrong inertia (see docs/performance.md).
         opts["ipopt.mumps_pivot_order"] = 6
         opts["ipopt.mumps_pivtol"] = 1e-3
     if start != "cold":
@@ -238,12 +217,12 @@ class Solver:
         `primal_warm=True` without multipliers takes the warm-start options with zero multipliers:
         for a start close to the optimum but with no duals (the multibody from the mapped
         double-track), IPOPT then keeps the start instead of pushing it 1e-2 into the bounds and
-        re-estimating the duals by least squares, whose large, wrong values needed Hessian
-        regularisation of 1e3-1e4 and drove the barrier parameter up to 1e2 (measured on Mount
-        Panorama at 5 m: 76 iterations instead of 497). Such a start stops after PRIMAL_MAX_RESTO_ITER
-        successive restoration iterations, for the caller to retry cold. With `pushed` as well (a
-        start still some way from this NLP's optimum: a coarser mesh's solution or a mapped one) the
-        start is pushed PUSHED_BOUND_PUSH into its bounds, primal and dual."""
+        re-estimating the duals by least squares, whose large, wrong values force heavy Hessian
+        regularisation and drive the barrier parameter up (see docs/performance.md). Such a start
+        stops after PRIMAL_MAX_RESTO_ITER successive restoration iterations, for the caller to retry
+        cold. With `pushed` as well (a start still some way from this NLP's optimum: a coarser
+        mesh's solution or a mapped one) the start is pushed PUSHED_BOUND_PUSH into its bounds,
+        primal and dual."""
         pb = self.problem
         if lam_g0 is not None:
             start = "warm"

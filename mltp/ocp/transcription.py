@@ -14,7 +14,7 @@ start speed (open sector) or periodic states (closed lap).
 Cost (eq. 30 with the lap time as the text says): sum h_k + rate penalties on the controls.
 
 The per-interval and per-node equations are SX Functions mapped over the mesh, so the NLP graph
-(MX) stays small and builds in a fraction of a second per thousand variables.
+(MX) stays small and quick to build whatever the mesh size.
 """
 from __future__ import annotations
 
@@ -238,8 +238,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
                objective: ObjectiveSettings, car_half_width: float, h_scale: float,
                threads: int = 1) -> Transcription:
     """The NLP of the lap on `frames` (paper section 4; DESIGN.md section 4): residuals `g` of every
-    interval and node, mapped over the mesh on `threads` threads of casadi's virtual machine (a
-    residual evaluation of the multibody at 1 m took 277 ms on one thread)."""
+    interval and node, mapped over the mesh on `threads` threads of casadi's virtual machine."""
     col = collocation(mesh.scheme, mesh.degree)
     nx, nz, nu, N, d = model.nx, model.nz, model.nu, frames.n_intervals, col.degree
     dc = d - 1 if col.ends_at_one else d

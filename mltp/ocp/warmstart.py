@@ -62,10 +62,9 @@ def resample(traj: Trajectory, s_old: np.ndarray, col_old: Collocation, s_new: n
     """Interpolate a solved trajectory from mesh s_old onto mesh s_new (same model), piecewise
     linearly in s through the nodes and collocation points.
 
-    Evaluating each old interval's collocation polynomial instead (eq. 29) was measured twice on the
-    multibody's 2 m -> 1 m step on Mount Panorama: the start's largest residual fell only from 5.9e2
-    to 4.6e2 (the 2 m solution does not resolve the wheel-hop dynamics the 1 m mesh sees), and
-    IPOPT took 38 iterations instead of 39, so the linear rule stays."""
+    Linear rather than through each old interval's collocation polynomial (eq. 29): a coarser
+    solution does not resolve the wheel-hop dynamics the finer mesh sees, so the polynomials give
+    no better start (see docs/performance.md)."""
     sc_old = collocation_arc_lengths(s_old, col_old).ravel()
     sc_new = collocation_arc_lengths(s_new, col_new)
     N, d = len(s_new) - 1, col_new.degree
@@ -106,9 +105,8 @@ def resample_multipliers(tr_old: Transcription, lam_w: np.ndarray, lam_g: np.nda
     constraint or a bound at a point stands for its interval's (or node's) share of a multiplier
     density: scaled by the ratio of the local spacings. Left unscaled: Legendre's continuity rows,
     the periodicity rows and the bounds of pinned variables (the start state), whose multipliers
-    are the costate itself. Measured on Mount Panorama's multibody, 2 m -> 1 m: a least-
-    squares factor between the 1 m optimum's collocation multipliers and these of 0.91-1.08 per
-    state, with relative errors of 1-46 % (the wheels' states the largest)."""
+    are the costate itself. The scaling was checked against a finer mesh's optimum
+    (see docs/performance.md)."""
     nx, nz, nu, No, d, dc = tr_old._dims()
     Nn = tr_new.N
     so, sn = tr_old.frames.s, tr_new.frames.s

@@ -21,10 +21,9 @@ linearly). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose 
   material point at O_n resolved on x_n, y_n (the spin omega being relative to the knuckle) and the
   loaded radius R_l = R0 - d cos(gamma), the arm of F_x about the spin axis: the wheel's material
   point at O_n slides at v_x - omega R_l, so F_x (of the sign of kappa = (omega R_l - v_x) / v_x)
-  always dissipates. A fixed rolling radius instead (the static loaded radius) created energy
-  whenever downforce compressed the tyre further: on Mount Panorama at 45 m/s the driven tyres
-  delivered 82 kW at the road from the 80 kW the drive put in, and the multibody ran about 1 m/s
-  faster than the double-track on every straight. Then the same Magic Formula as the double-track
+  always dissipates. A fixed rolling radius instead (the static loaded radius) would create energy
+  whenever downforce compressed the tyre further: the driven tyres would deliver more power at the
+  road than the drive puts in. Then the same Magic Formula as the double-track
   (`mltp.vehicle.tyre`, ISO signs) gives F_x, F_y along x_n, y_n.
 
 The resultant (F_x, F_y, F_z) at O_n is returned as a wrench on the wheel in {H} (eq. 17,

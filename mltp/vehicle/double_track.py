@@ -75,6 +75,15 @@ def vertical_loads(car: CarParams, sp: dict, X, Y, normal_accel, g_z, v_x):
     return ca.vertcat(0.5 * front - dz_f, 0.5 * front + dz_f, 0.5 * rear - dz_r, 0.5 * rear + dz_r)
 
 
+def slip_control_rows(car: CarParams, slip_ratios):
+    """Path rows (and their bounds) of `car.slip_control`: the four slip ratios over the tyre's peak
+    slip, within [-1, 1], so that every wheel stays on the stable branch of F_x(kappa), where its fast
+    spin mode (time constant I v / (R^2 K_x), far shorter than a mesh interval) decays; none without."""
+    if not car.slip_control:
+        return ca.SX(0, 1), np.zeros(0), np.zeros(0)
+    return slip_ratios / tyre.peak_slip_ratio(car.tyre), -np.ones(4), np.ones(4)
+
+
 def wheel_positions(car: CarParams) -> np.ndarray:
     """(4, 2) contact-point positions (x, y) in {C}, FL, FR, RL, RR."""
     tf, tr = car.track_front / 2, car.track_rear / 2
@@ -145,14 +154,11 @@ def build(car: CarParams) -> VehicleModel:
                            ["x", "z", "u", "road", "p"], ["xdot", "alg"])
 
     power = t_drive * 0.5 * (omega[2] + omega[3])
-    # slip ratios on the stable branch of F_x(kappa) (traction control and ABS): beyond the peak the
-    # wheel's spin mode is unstable, with a time constant of I v / (R^2 K_x), far shorter than an interval
-    kappa_peak = tyre.peak_slip_ratio(car.tyre)
-    path = ca.Function("path", [x, z, u, road, p],
-                       [ca.vertcat(power / sp["max_power"], fz / scales.corner_load, ca.vertcat(*kap) / kappa_peak)],
+    rows, path_lb, path_ub = slip_control_rows(car, ca.vertcat(*kap))
+    path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / scales.corner_load, rows)],
                        ["x", "z", "u", "road", "p"], ["g"])
-    path_lb = np.array([-np.inf, 0, 0, 0, 0] + [-1.0] * 4)
-    path_ub = np.array([1.0, np.inf, np.inf, np.inf, np.inf] + [1.0] * 4)
+    path_lb = np.r_[-np.inf, 0, 0, 0, 0, path_lb]
+    path_ub = np.r_[1.0, np.inf, np.inf, np.inf, np.inf, path_ub]
 
     frame = ca.SX.sym("frame", FRAME_SIZE)
     s_k, _, _ = unpack_frame(frame)

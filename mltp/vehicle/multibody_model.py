@@ -42,7 +42,7 @@ from mltp.track.ribbon import euler_zyx_to_rotation
 from mltp.vehicle.contact import ContactForces, TyreContact, tyre_contact
 from mltp.vehicle.double_track import EXTRA as DT_EXTRA
 from mltp.vehicle.double_track import EXTRA_UNITS as DT_EXTRA_UNITS
-from mltp.vehicle.double_track import wheel_torques
+from mltp.vehicle.double_track import slip_control_rows, wheel_torques
 from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
 from mltp.vehicle.multibody import CORNERS, N_STATES, STATE_NAMES, MultibodyParams, aba
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
@@ -231,9 +231,8 @@ def aero_forces(rho_area, cd, cl, v_air):
     of z - (z . e) e (z: the frame's third axis), q = rho_area |v_air|^2 / 2.
 
     Lift perpendicular to the relative wind does no work, so the aero power is -D |v_air| <= 0.
-    Fixed to the body instead (D against x_b, L against z_b), a chassis pitched 8 mrad
-    nose-up under downforce got L sin(8 mrad) = 32 N of thrust at 45 m/s, 1.4 kW for free: the
-    multibody ran a flat 400 m straight 0.3 % faster than the double-track. Written without
+    Fixed to the body instead (D against x_b, L against z_b), a chassis pitched nose-up by theta
+    under downforce would get L sin(theta) of thrust for free. Written without
     divisions by |v_air| alone, so that v_air = 0 gives zero forces:
     q e = rho_area |v| v / 2, q (z - (z.e) e) / |z - (z.e) e| = rho_area |v| (|v|^2 z - v_z v) / (2 |v_xy|).
     """
@@ -292,6 +291,7 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     mv = MultibodyVehicle.from_setup(car, suspension)
     l0, x_design = mv.design_preload()
     static = mv.static_solver(l0, x_design)
+    scales = car_scales(car)
 
     x, z = ca.SX.sym("x", N_STATES), ca.SX.sym("z", 0)
     u, road = ca.SX.sym("u", 2), ca.SX.sym("road", ROAD_SIZE)
@@ -307,7 +307,8 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     omega = x[I_OMEGA:I_OMEGA + 4]
     power = t_drive * 0.5 * (omega[2] + omega[3])
     fz_penalty = ca.vertcat(*[c.fz_penalty for c in contacts])
-    path = ca.Function("path", args, [ca.vertcat(power / sp["max_power"], fz_penalty / 1000.0)],
+    slip_rows, slip_lb, slip_ub = slip_control_rows(car, ca.vertcat(*[c.slip_ratio for c in contacts]))
+    path = ca.Function("path", args, [ca.vertcat(power / sp["max_power"], fz_penalty / scales.corner_load, slip_rows)],
                        names, ["g"])
 
     V = x[6:12]
@@ -335,10 +336,11 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     )
     reference = ca.Function("reference", [frame], [ref], ["frame"], ["x_ref"])
 
-    v_nom = 20.0
+    v_ref = scales.speed
+    travel = 0.1 * (suspension.travel[1] - suspension.travel[0])  # a tenth of the wheel travel
     state_scale = np.array(
-        [2.0, 2.0, 0.05, 0.2, 0.05, 0.05, v_nom, 1.0, 0.1, 0.2, 0.2, 1.0]
-        + [0.01] * 4 + [0.1] * 4 + [v_nom / car.wheel_radius] * 4
+        [2.0, 2.0, 0.05, 0.2, 0.05, 0.05, v_ref, 1.0, 0.1, 0.2, 0.2, 1.0]
+        + [travel] * 4 + [10.0 * travel] * 4 + [v_ref / car.wheel_radius] * 4
     )
     state_lb = np.full(N_STATES, -np.inf)
     state_ub = np.full(N_STATES, np.inf)
@@ -349,7 +351,7 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     # closed laps: every state's offset from the track frame repeats, the yaw's too (the reference
     # heading gains 2 pi), but the horizontal position as n_N = n_0 (`lateral_periodic`): x and y
     # repeating as well would restate the nodes' zero along-track offset, a redundant equality that
-    # IPOPT reported as Infeasible_Problem_Detected on the skidpad
+    # IPOPT can report as Infeasible_Problem_Detected
     periodic = np.ones(N_STATES, dtype=bool)
     periodic[[0, 1]] = False
 
@@ -358,9 +360,9 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         side slip, no yaw, heave, roll or pitch rate), the wheels rolling (omega = v0 / R_l) and the
         car at rest on its suspension under the downforce of v0: static travel, and ride height,
         pitch and roll of the static solve over the road of node 0 (`x_ref0`, its reference).
-        Every start state left free is energy the planner spends: free wheel speeds were spun up to
-        3,300 rad/s (1.7 MJ) and fed back as front-wheel thrust, free travel rates reached 20-40 m/s,
-        a free ride height lifted the front wheels off at node 0. The height pin is exact on an
+        Every start state left free is energy the planner spends: free wheel speeds are spun up and
+        fed back as thrust, and free travel rates or a free ride height launch the car off its
+        suspension at node 0. The height pin is exact on an
         unbanked start (with banking it is off by n sin(bank) for a start off the centre line)."""
         st, st_ref = static(float(v0)), static(0.0)
         fixed = {I_VX: v0, I_VX + 1: 0.0, I_VX + 2: 0.0, I_VX + 3: 0.0, I_VX + 4: 0.0, I_VX + 5: 0.0}
@@ -394,14 +396,14 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         state_names=STATE_NAMES, state_units=STATE_UNITS, state_scale=state_scale,
         state_lb=state_lb, state_ub=state_ub,
         control_names=CONTROLS, control_units=CONTROL_UNITS,
-        control_scale=np.array([max(car.max_drive_torque, car.max_brake_torque) / 2, car.max_steer / 2]),
+        control_scale=np.array([scales.torque, car.max_steer / 2]),
         control_lb=np.array([-car.max_brake_torque, -car.max_steer]),
         control_ub=np.array([car.max_drive_torque, car.max_steer]),
         alg_names=(), alg_scale=np.zeros(0),
         param_names=PARAMETER_FIELDS, param_values=mv.setup_values(),
         dynamics=dynamics, path=path,
-        path_lb=np.array([-np.inf, 0.0, 0.0, 0.0, 0.0]),
-        path_ub=np.array([1.0, np.inf, np.inf, np.inf, np.inf]),
+        path_lb=np.r_[-np.inf, 0.0, 0.0, 0.0, 0.0, slip_lb],
+        path_ub=np.r_[1.0, np.inf, np.inf, np.inf, np.inf, slip_ub],
         track_position=track_position, reference=reference, outputs=outputs,
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=periodic, start_state=start_state, initial_guess=initial_guess, angle_states=(I_YAW,),

@@ -78,6 +78,7 @@ class CarParams:
     max_drive_torque: float  # total drive torque at the rear wheels [N m]
     max_power: float  # [W]
     tyre: MagicFormula
+    slip_control: bool = True  # traction control and ABS: slip ratios within the tyre's peak slip
 
     @property
     def b(self) -> float:

@@ -4,17 +4,17 @@ cases:
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=40, mesh.spacing_m=null]
   model: dt
-  expected_s: 8.78691
+  expected_s: 8.786806
   tolerance_s: 0.001
 - name: short-dt-120-brakes-0.65
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=120, mesh.spacing_m=null, car.brakes.balance=0.65]
   model: dt
-  expected_s: 8.850555
+  expected_s: 8.850448
   tolerance_s: 0.001
 - name: short-aba-80
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=80, mesh.spacing_m=null]
   model: aba
-  expected_s: 8.812942
+  expected_s: 8.817497
   tolerance_s: 0.001
