@@ -120,7 +120,11 @@ def solve(
     if as_json:
         extra = {name: {"sensitivities": m.sensitivities,
                         **({"optimized": {m.attrs["optimized_parameter"]: m.attrs["optimized_value"]}}
-                           if "optimized_parameter" in m.attrs else {})}
+                           if "optimized_parameter" in m.attrs else {}),
+                        **({"worst_violation": {"s_m": m.attrs["worst_violation_s"],
+                                                "row": m.attrs["worst_violation_row"],
+                                                "value": m.attrs["worst_violation"]}}
+                           if "worst_violation_s" in m.attrs else {})}
                  for name, m in result.models.items()}
         out.print_json(json.dumps({"file": str(target), "models": rows, "extra": extra}))
     elif not quiet:

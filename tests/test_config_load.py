@@ -66,7 +66,8 @@ def test_fsae_car_gives_si_params_with_angles_in_radians():
     assert car.max_power == 80000.0
     assert car.tyre.Fz0 == 700.0
     assert (car.tyre.pKy1, car.tyre.pDx1, car.tyre.rCy1) == (67.0, 1.65, 1.05)
-    assert all(isinstance(getattr(car, name), (float, str, type(car.tyre))) for name in car_field_names())
+    assert car.slip_control is True  # the default: traction control and ABS
+    assert all(isinstance(getattr(car, name), (float, str, bool, type(car.tyre))) for name in car_field_names())
 
 
 def test_full_run_config_loads(tmp_path):
