@@ -8,7 +8,7 @@ give those forces, so that the start satisfies the wheel-spin and algebraic equa
 instead of starting every wheel at zero slip under full torque.
 
     X = m a_x + D - m g_x,   Y = m v^2 kappa - m g_y,   Fy_front = Y b / l,   Fy_rear = Y a / l
-    kappa_i = Fx0^-1(T_i / R),   alpha_i = Fy0^-1(Fy_i)           (pure slip, on the rising branch)
+    kappa_i = Fx0_i^-1(T_i / R),   alpha_axle = (Fy0_left + Fy0_right)^-1(Fy_axle)   (pure slip, rising branch)
     r = v kappa,   v_y = r b - alpha_r v,   delta_w = alpha_f + (v_y + r a) / v    (small angles)
 """
 from __future__ import annotations

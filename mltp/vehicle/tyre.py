@@ -16,6 +16,7 @@ All functions are casadi-generic: they work on floats, numpy arrays, SX, MX and 
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from mltp.vehicle.params import MagicFormula
 
@@ -84,7 +85,6 @@ def peak_friction(mf: MagicFormula, fz) -> tuple:
 def peak_slip_ratio(mf: MagicFormula, load_range: tuple[float, float] = (0.25, 3.0)) -> float:
     """The largest slip ratio at which the pure longitudinal force peaks, over loads from
     load_range[0] to load_range[1] times Fz0: beyond it the wheel's spin is unstable (dFx/dkappa < 0)."""
-    import numpy as np
     kappa = np.linspace(1e-3, 1.0, 2000)
     peaks = []
     for share in np.linspace(*load_range, 12):
