@@ -4,12 +4,14 @@ after and warm-started from the double-track; the line's figures are the multibo
 
 Circuits: the eight racetrack-database circuits, Berlin and Modena (centre line + widths) and the
 full Mount Panorama lap (3D bounds). Prints one line per case,
-BENCH car=C track=T km=L nodes=N variables=NV iterations=K wall_s=W lap_s=S v_max_kmh=V
-max_lat_g=G v_top_kmh=VT status=S
+BENCH model=M car=C track=T km=L nodes=N variables=NV iterations=K wall_s=W lap_s=S v_max_kmh=V
+max_lat_g=G v_top_kmh=VT status=S (iterations of the fine mesh; wall_s the whole case, continuation
+included; v_top_kmh the drag-limited top speed, `mltp.vehicle.scales.top_speed`)
 then a Markdown table (also written to --out DIR/bench_cars_MODEL.md with the BENCH lines, and a
-plot of wall time per km and lap times, bench_cars_MODEL.png). Cases run in --workers processes side by side.
+plot of wall time per km and lap times, bench_cars_MODEL.png). Cases run in --workers processes
+side by side.
 Usage: python benchmarks/bench_cars.py [--cars fsae,gt] [--tracks Monza,berlin_2018] [--workers 1]
-       [--model dt|aba] [--spacing 3] [--out DIR]
+       [--model dt|aba] [--spacing 3] [--max-wall SECONDS] [--out DIR]
 """
 from __future__ import annotations
 
@@ -46,12 +48,13 @@ def track_files(folder: Path, names: set[str] | None) -> list[Path]:
     return out
 
 
-def run_case(car: Path, track: Path, folder: Path, spacing: float, model: str) -> dict:
+def run_case(car: Path, track: Path, folder: Path, spacing: float, model: str, max_wall: float) -> dict:
     from mltp.config import load_run
     from mltp.pipeline import solve_case
     from mltp.vehicle.scales import top_speed
     cfg = {"car": str(car), "track": str(track), "model": model,
-           "mesh": {"spacing_m": spacing, "placement": "uniform", "degree": 3}}
+           "mesh": {"spacing_m": spacing, "placement": "uniform", "degree": 3},
+           "solver": {"max_wall_time_s": max_wall}}
     path = folder / f"run_{car.stem}_{track.stem}.yaml"
     path.write_text(yaml.safe_dump(cfg))
     run = load_run(path)
@@ -120,6 +123,7 @@ def main() -> int:
     ap.add_argument("--spacing", type=float, default=3.0)
     ap.add_argument("--workers", type=int, default=1)
     ap.add_argument("--model", choices=("dt", "aba"), default="dt")
+    ap.add_argument("--max-wall", type=float, default=1800.0, help="wall-time limit of each IPOPT solve [s]")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench_cars")
     args = ap.parse_args()
     if not DATA.is_dir():
@@ -127,8 +131,8 @@ def main() -> int:
         return 0
     cars = sorted((ROOT / "cars").glob("*.yaml"))
     if args.cars:
-        wanted = set(args.cars.split(","))
-        cars = [c for c in cars if c.stem in wanted]
+        by_stem = {c.stem: c for c in cars}
+        cars = [by_stem[name] for name in args.cars.split(",") if name in by_stem]
     args.out.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
@@ -136,7 +140,7 @@ def main() -> int:
         cases = [(car, track) for track in tracks for car in cars]
         rows = []
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model) for car, track in cases]
+            futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model, args.max_wall) for car, track in cases]
             for future in futures:
                 rows.append(future.result())
                 print(bench_line(rows[-1]), flush=True)
