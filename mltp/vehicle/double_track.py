@@ -75,13 +75,16 @@ def vertical_loads(car: CarParams, sp: dict, X, Y, normal_accel, g_z, v_x):
     return ca.vertcat(0.5 * front - dz_f, 0.5 * front + dz_f, 0.5 * rear - dz_r, 0.5 * rear + dz_r)
 
 
-def slip_control_rows(car: CarParams, slip_ratios):
-    """Path rows (and their bounds) of `car.slip_control`: the four slip ratios over the tyre's peak
-    slip, within [-1, 1], so that every wheel stays on the stable branch of F_x(kappa), where its fast
-    spin mode (time constant I v / (R^2 K_x), far shorter than a mesh interval) decays; none without."""
+def slip_control_rows(car: CarParams, slip_ratios, fz):
+    """Path rows (and their bounds) of `car.slip_control`: each slip ratio over the tyre's peak slip,
+    weighted by F_z / (F_z + F_lift), within [-1, 1], so that every loaded wheel stays on (within
+    F_lift / F_z of) the stable branch of F_x(kappa), where its fast spin mode (time constant
+    I v / (R^2 K_x), far shorter than a mesh interval) decays, while a lifting wheel, whose spin
+    moves the car no more, is let go (F_lift: `CarScales.lift_load`); none without."""
     if not car.slip_control:
         return ca.SX(0, 1), np.zeros(0), np.zeros(0)
-    return slip_ratios / tyre.peak_slip_ratio(car.tyre), -np.ones(4), np.ones(4)
+    weight = fz / (fz + car_scales(car).lift_load)
+    return weight * slip_ratios / tyre.peak_slip_ratio(car.tyre), -np.ones(4), np.ones(4)
 
 
 def wheel_positions(car: CarParams) -> np.ndarray:
@@ -154,7 +157,7 @@ def build(car: CarParams) -> VehicleModel:
                            ["x", "z", "u", "road", "p"], ["xdot", "alg"])
 
     power = t_drive * 0.5 * (omega[2] + omega[3])
-    rows, path_lb, path_ub = slip_control_rows(car, ca.vertcat(*kap))
+    rows, path_lb, path_ub = slip_control_rows(car, ca.vertcat(*kap), tyre.smooth_positive(fz, scales.load_eps))
     path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / scales.corner_load, rows)],
                        ["x", "z", "u", "road", "p"], ["g"])
     path_lb = np.r_[-np.inf, 0, 0, 0, 0, path_lb]

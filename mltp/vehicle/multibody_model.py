@@ -307,7 +307,8 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     omega = x[I_OMEGA:I_OMEGA + 4]
     power = t_drive * 0.5 * (omega[2] + omega[3])
     fz_penalty = ca.vertcat(*[c.fz_penalty for c in contacts])
-    slip_rows, slip_lb, slip_ub = slip_control_rows(car, ca.vertcat(*[c.slip_ratio for c in contacts]))
+    slip_rows, slip_lb, slip_ub = slip_control_rows(car, ca.vertcat(*[c.slip_ratio for c in contacts]),
+                                                   ca.vertcat(*[c.fz for c in contacts]))
     path = ca.Function("path", args, [ca.vertcat(power / sp["max_power"], fz_penalty / scales.corner_load, slip_rows)],
                        names, ["g"])
 

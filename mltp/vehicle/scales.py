@@ -16,6 +16,8 @@ G = 9.81
 TORQUE_SPLIT_SHARE = 0.02
 #: smoothing width of max(F_z, 0) in the tyre loads, as a share of the static corner load
 LOAD_SMOOTHING_SHARE = 0.03
+#: slip control lets go of a wheel's slip as its load falls through this share of the corner load
+LIFT_SHARE = 0.05
 #: the speed scale of the NLP, as a share of the drag-limited top speed (about a lap's mean speed)
 SPEED_SHARE = 0.5
 #: with no drag, the top speed is taken where full power leaves this much acceleration [g]
@@ -37,6 +39,10 @@ class CarScales:
     @property
     def load_eps(self) -> float:
         return LOAD_SMOOTHING_SHARE * self.corner_load
+
+    @property
+    def lift_load(self) -> float:
+        return LIFT_SHARE * self.corner_load
 
 
 def top_speed(car: CarParams) -> float:
