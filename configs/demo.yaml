@@ -9,7 +9,7 @@ mesh:
   curvature_weight: 0.5
   degree: 3
   scheme: radau
-  road: interpolated
+  road: surface
 start:
   speed_mps: 15.0
 objective:                # the default is 1e-2 (see README); the short-sector tests and baselines are measured at 1e-3

@@ -25,6 +25,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
                   help="Minimum-lap-time planning of race cars on 3D tracks.")
 track_app = typer.Typer(no_args_is_help=True, help="Track files: import public data, show a track.")
 app.add_typer(track_app, name="track")
+check_app = typer.Typer(no_args_is_help=True, help="Physics checks of a solved result.")
+app.add_typer(check_app, name="check")
 out = Console()
 err = Console(stderr=True)
 
@@ -303,6 +305,52 @@ def kinematics(
     out.print(table)
     for path in written:
         out.print(str(path))
+
+
+#: the energy audit's limits, as shares of the drive work: the balance and the road's work
+ENERGY_BALANCE_LIMIT, ROAD_WORK_LIMIT = 1e-3, 1e-4
+
+
+@check_app.command("energy")
+def check_energy(
+    result: Path = typer.Argument(..., help="result HDF5 with a multibody (/aba) solution"),
+    as_json: bool = typer.Option(False, "--json", help="print the audit as JSON"),
+) -> None:
+    """Energy audit: energies at the start and the end against the work of every force.
+
+    Exit 1 when the balance misses by more than 1e-3 of the drive work, the road does more than
+    1e-4 of it, or a tyre's friction power is positive."""
+    from mltp.energy_audit import audit_file
+
+    _existing([result])
+    try:
+        audit = audit_file(result)
+    except (InputError, ValueError, KeyError, OSError) as e:
+        _fail_input(e)
+    ok = (abs(audit.relative(audit.residual)) <= ENERGY_BALANCE_LIMIT
+          and abs(audit.relative(audit.work["road"])) <= ROAD_WORK_LIMIT
+          and audit.max_friction_power <= 0.0)
+    if as_json:
+        out.print_json(json.dumps({"energy_start_J": audit.energy_start, "energy_end_J": audit.energy_end,
+                                   "work_J": audit.work, "road_work_at_nodes_J": audit.road_work_at_nodes,
+                                   "residual_J": audit.residual, "residual_share": audit.relative(audit.residual),
+                                   "road_share": audit.relative(audit.work["road"]),
+                                   "max_friction_power_W": audit.max_friction_power, "ok": ok}))
+    else:
+        table = Table(title=f"{result}: energy audit (multibody)")
+        for col in ("term", "J", "of drive work"):
+            table.add_column(col, justify="left" if col == "term" else "right")
+        for name in audit.energy_start:
+            change = audit.energy_end[name] - audit.energy_start[name]
+            table.add_row(f"change of {name} energy", f"{change:,.1f}", f"{audit.relative(change):+.3e}")
+        for name, value in audit.work.items():
+            table.add_row(f"work: {name}", f"{value:,.1f}", f"{audit.relative(value):+.3e}")
+        table.add_row("residual (change - work)", f"{audit.residual:,.2f}", f"{audit.relative(audit.residual):+.3e}")
+        out.print(table)
+        out.print(f"largest tyre friction power: {audit.max_friction_power:.3g} W (must be <= 0)")
+        out.print(f"balance limit {ENERGY_BALANCE_LIMIT:g}, road limit {ROAD_WORK_LIMIT:g} of the drive work: "
+                  + ("[green]pass[/]" if ok else "[red]FAIL[/]"))
+    raise typer.Exit(0 if ok else 1)
 
 
 @track_app.command("show")

@@ -39,7 +39,7 @@ from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import RunSettings
 from mltp.ocp.sensitivity import envelope_sensitivities, parameter_index, parameter_nlp
 from mltp.ocp.solver import CONVERGED, IterationInfo, Solver, SolverOutput
-from mltp.ocp.transcription import Trajectory, Transcription, road_vectors, transcribe
+from mltp.ocp.transcription import Trajectory, Transcription, transcribe
 from mltp.ocp.violation import RowViolation, worst_rows
 from mltp.ocp.warmstart import cold_trajectory, resample, resample_multipliers
 from mltp.results.h5io import read_trajectory
@@ -221,7 +221,7 @@ def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dic
     tr, traj = stage.tr, stage.traj
     frames, N = tr.frames, tr.N
     u_node = np.vstack([traj.u, traj.u[-1:]])
-    roads = road_vectors(frames).T
+    roads = tr.roads_nodes
     outs = model.outputs.map(N + 1)(traj.x.T, traj.zn.T, u_node.T, roads, np.tile(p[:, None], (1, N + 1)))
     speed, vx, vy, yaw_rate, fz, extra = (np.array(o) for o in outs)
     fmat = np.column_stack([frames.s, frames.origin, frames.rotation.transpose(0, 2, 1).reshape(-1, 9)]).T

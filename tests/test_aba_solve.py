@@ -13,7 +13,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from mltp.config import load_run
-from mltp.ocp.transcription import collocation_roads, road_vectors
+from mltp.ocp.collocation import collocation
+from mltp.ocp.transcription import collocation_roads
+from mltp.vehicle.model import ROAD_SIZE
 from mltp.pipeline import _multibody, mesh_frames, setup_vector
 from mltp.results.h5io import read_trajectory
 from mltp.vehicle import double_track
@@ -65,13 +67,10 @@ def test_solve_aba_writes_both_models_to_the_contract(aba_results):
 def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(tmp_path):
     """The same car on the same sector: the multibody adds suspension and load-transfer dynamics,
     which the paper found worth 2.2 % on its sector; more than 1 % apart on a mesh that resolves the
-    multibody's vertical dynamics would be a modelling error. The demo's own mesh placement (denser
-    in the corner), N = 80: measured -0.31 % (8.812 against 8.839 s), as at its 1.5 m spacing (195
-    nodes, -0.31 %) and on a uniform N = 160 (-0.23 %). Coarser meshes are not resolved: uniform
-    N = 80 (3.6 m) +4.0 % and N = 40 +5.1 %, with both inside wheels at the load floor in the
-    banked corner: this check fails there. (It does not catch the body-fixed aero forces that
-    created energy: with them this mesh gave -0.02 %; `test_aero_wrench_works_only_through_drag`
-    and the flat-straight test do.)"""
+    multibody's vertical dynamics would be a modelling error (the demo's own mesh placement, denser
+    in the corner, N = 80; docs/validation.md has today's figures and those on the frame planes,
+    which do work on the car). Coarser meshes are not resolved: with both inside wheels at the load
+    floor in the banked corner this check fails there."""
     out = tmp_path / "short_aba_80.h5"
     result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet")
     assert result.exit_code == 0, result.output
@@ -93,7 +92,7 @@ def _mean_total_load(path, run, name: str) -> float:
     N, d = frames.n_intervals, col.degree
     tau = col.tau[1:]
     b = np.array([np.polyval(np.polyint(np.polyfit(tau, np.eye(d)[j], d - 1)), 1.0) for j in range(d)])
-    roads = collocation_roads(frames, col, run.settings.mesh.road)
+    roads = collocation_roads(frames, col, run.settings.mesh.road, model.contact_reach)
     p = setup_vector(run.car)
     out = model.outputs.map(N * d)(traj.xc.reshape(N * d, -1).T, traj.zc.reshape(N * d, -1).T,
                                    np.repeat(traj.u, d, axis=0).T, roads, np.tile(p[:, None], (1, N * d)))
@@ -119,7 +118,7 @@ def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
 
 def _local_defects(path, N: int) -> np.ndarray:
     """Each interval re-integrated from its collocation node with the optimal control (constant) and the
-    road data linear in time (as the 'interpolated' transcription has them), scipy's Radau at rtol 1e-9:
+    road data of the transcription at the interval's time (`collocation_roads`), scipy's Radau at rtol 1e-9:
     (end state - next node) / state scale, intervals 1..N-1 (interval 0 holds the pinned start's
     wheel spin-up layer, see test_transcription)."""
     run = _run(N)
@@ -127,17 +126,18 @@ def _local_defects(path, N: int) -> np.ndarray:
     traj, s, _ = read_trajectory(path, "aba")
     np.testing.assert_allclose(s, frames.s, atol=1e-9)
     model, p = _multibody(run), setup_vector(run.car)
-    x, u, r = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu), ca.SX.sym("r", road_vectors(frames).shape[1])
+    x, u, r = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu), ca.SX.sym("r", ROAD_SIZE)
     xdot = model.dynamics(x, ca.SX(0, 1), u, r, p)[0]
     f = ca.Function("f", [x, u, r], [xdot])
     jac = ca.Function("J", [x, u, r], [ca.jacobian(xdot, x)])
-    road = road_vectors(frames)
+    col = collocation("radau", 3)
     defects = []
     for k in range(1, N):
         h, uk = traj.h[k], traj.u[k]
 
         def rd(t, k=k, h=h):
-            return road[k] + t / h * (road[k + 1] - road[k])
+            return collocation_roads(frames, col, run.settings.mesh.road, model.contact_reach, taus=t / h,
+                                     interval=k)[:, 0]
 
         res = solve_ivp(lambda t, y: np.asarray(f(y, uk, rd(t))).ravel(), (0.0, h), traj.x[k], method="Radau",
                         jac=lambda t, y: np.asarray(jac(y, uk, rd(t))), rtol=1e-9, atol=1e-9 * model.state_scale)
@@ -291,6 +291,47 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
         speed = aba["speed"][()]
         assert np.ptp(speed) < 0.01 * speed.mean()
         assert abs(aba.attrs["lap_time_s"] / dt.attrs["lap_time_s"] - 1.0) < 0.03
+    # the energy audit of the closed lap: the balance closes, the road does no work, friction dissipates
+    audit = _audit(out)
+    assert abs(audit.relative(audit.residual)) < 1e-3
+    assert abs(audit.relative(audit.work["road"])) < 1e-4
+    assert audit.max_friction_power <= 0.0
+
+
+def _audit(path, road_mode: str | None = None):
+    """The energy audit of a result file, optionally on another road than the one it was solved on."""
+    from mltp.config.build import build_suspension
+    from mltp.energy_audit import audit_file, audit_trajectory
+    from mltp.vehicle.multibody_model import MultibodyVehicle
+
+    if road_mode is None:
+        return audit_file(path)
+    with h5py.File(path) as f:
+        s_nodes = f["aba"]["s"][()]
+    run = load_run(DEMO)
+    traj, _, col = read_trajectory(path, "aba")
+    mv = MultibodyVehicle.from_setup(run.car, build_suspension(run.car_file))
+    l0, _ = mv.design_preload()
+    return audit_trajectory(mv, l0, run.ribbon.frames(s_nodes), col, traj, setup_vector(run.car), road_mode)
+
+
+@pytest.mark.slow
+def test_energy_audit_of_the_open_sector(aba_results):
+    """The demo sector (uniform N = 80) on the road surface: the energies at the start and the end
+    against the work of every force close to 1e-3 of the drive work (the collocation quadrature's
+    error), the road does at most 1e-4 of it, and no tyre's friction power is positive. The same
+    trajectory over the frames' planes interpolated across each interval (the road the paper's
+    contact sees moving under the wheels) shows the road working: more than 1e-4 of the drive work."""
+    audit = _audit(aba_results[80])
+    assert audit.work["drive"] > 0.0
+    assert abs(audit.relative(audit.residual)) < 1e-3
+    assert abs(audit.relative(audit.work["road"])) < 1e-4
+    assert audit.max_friction_power <= 0.0
+    planes = _audit(aba_results[80], "interpolated")
+    assert abs(planes.relative(planes.work["road"])) > 1e-4
+    result = invoke("check", "energy", aba_results[80])
+    assert result.exit_code == 0, result.output
+    assert "pass" in result.output
 
 
 def test_failed_primal_warm_start_is_retried_once_with_the_cold_options():

@@ -14,7 +14,7 @@ from mltp.config.build import build_suspension
 from mltp.ocp.transcription import road_vectors
 from mltp.spatial import translation
 from mltp.track.frames import TrackFrames
-from mltp.vehicle.contact import tyre_contact
+from mltp.vehicle.contact import RoadPlane, tyre_contact
 from mltp.vehicle.multibody import N_STATES, aba, tree_kinematics
 from mltp.vehicle.multibody_model import (
     I_OMEGA,
@@ -22,10 +22,9 @@ from mltp.vehicle.multibody_model import (
     I_Z,
     STATIC_ROWS,
     MultibodyVehicle,
-    _setup,
     build,
 )
-from mltp.vehicle.params import PARAMETER_FIELDS
+from mltp.vehicle.params import PARAMETER_FIELDS, setup_parameters
 
 CAR_FILE = Path(__file__).resolve().parents[1] / "cars" / "fsae.yaml"
 G = 9.81
@@ -201,7 +200,7 @@ def test_energy_conservation_without_dissipation(car_and_suspension):
 
     def W_we(kin):
         for k, c in enumerate(kin.corners):
-            contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], ca.DM.zeros(3), ca.DM([0, 0, 1])))
+            contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], RoadPlane(ca.DM.zeros(3), ca.DM([0, 0, 1]))))
         return ca.horzcat(*[c.W_h for c in contacts])
 
     x_dot = aba(tree, x, delta, 0.0, 0.0, tau, ca.DM.zeros(6), ca.DM.zeros(6, 4), W_we)
@@ -247,8 +246,8 @@ def test_aero_wrench_works_only_through_drag(car_and_suspension):
         for cd in (car.cd, 0.0):
             p = mv.setup_values()
             p[PARAMETER_FIELDS.index("cd")] = cd
-            sp = _setup(p)
-            _, W_be, _, _, _, _ = mv.wrenches(ca.DM(x), 0.0, 0.0, ca.DM.zeros(3), ca.DM([0, 0, 1]), sp,
+            sp = setup_parameters(p)
+            _, W_be, _, _, _, _ = mv.wrenches(ca.DM(x), 0.0, 0.0, RoadPlane(ca.DM.zeros(3), ca.DM([0, 0, 1])), sp,
                                               ca.DM(l0), ca.DM(x[6:9]), mv.tyre)
             W = np.asarray(W_be(tree_kinematics(mv.tree, ca.DM(x), 0.0, 0.0, 0.0))).ravel()
             speed = np.linalg.norm(x[6:9])

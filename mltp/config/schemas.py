@@ -313,9 +313,11 @@ class Mesh(_Schema):
         "collocation points: radau (L-stable, for the stiff multibody model) or legendre",
         default="radau",
     )
-    road: Literal["interval_frame", "interpolated"] = _f(
-        "road plane at collocation points: interval_frame (the paper) or interpolated across the interval",
-        default="interpolated",
+    road: Literal["surface", "interpolated", "interval_frame"] = _f(
+        "the road the multibody's tyres contact: surface (the ribbon where each wheel is, a fixed road "
+        "that does no work), interpolated (the plane of the frame interpolated across the interval) or "
+        "interval_frame (the plane of the interval's frame, the paper)",
+        default="surface",
     )
 
     @field_validator("spacing_m")

@@ -22,6 +22,13 @@ class Collocation:
     D: np.ndarray  # (d+1,) basis values at tau = 1
 
     @property
+    def quadrature_weights(self) -> np.ndarray:
+        """(d,) b_j = integral over [0, 1] of the Lagrange basis on the collocation points tau_1..d:
+        the interpolatory quadrature of the scheme (exact to degree 2d - 2 for Radau, 2d - 1 Legendre)."""
+        pts, d = self.tau[1:], self.degree
+        return np.array([np.polyval(np.polyint(np.polyfit(pts, np.eye(d)[j], d - 1)), 1.0) for j in range(d)])
+
+    @property
     def ends_at_one(self) -> bool:
         return self.scheme == "radau"
 

@@ -43,7 +43,7 @@ from mltp.ocp.transcription import Trajectory, collocation_roads, road_vectors
 from mltp.spatial.so3 import Rx, Ry, Rz
 from mltp.track.frames import TrackFrames
 from mltp.track.ribbon import euler_zyx_to_rotation
-from mltp.vehicle.model import VehicleModel, frame_vector
+from mltp.vehicle.model import ROAD_SIZE, VehicleModel, frame_vector
 from mltp.vehicle.multibody_model import I_OMEGA, I_PITCH, I_ROLL, I_Z, STATIC_ROWS, place_chassis
 from mltp.vehicle.params import CarParams
 
@@ -53,7 +53,7 @@ BALANCE_TOL = 1e-5
 
 
 def dt_to_aba(dt_traj: Trajectory, frames: TrackFrames, dt_model: VehicleModel, aba_model: VehicleModel,
-              car: CarParams, colloc: Collocation, balance: bool = True, road: str = "interpolated") -> Trajectory:
+              car: CarParams, colloc: Collocation, balance: bool = True, road: str = "surface") -> Trajectory:
     """The ABA trajectory (physical values) of a double-track trajectory on the same mesh.
 
     `road` is the transcription's road mode (`MeshSettings.road`): it decides the road plane a
@@ -140,7 +140,7 @@ def _horizontal_frame(frames: TrackFrames, k: int, s: float):
 
 
 def _point_frame(point, tangent, road):
-    """(R_c, o_c): z along the road plane's normal (of the 19-vector `road`), x the tangent in that
+    """(R_c, o_c): z along the road frame's normal (of the vector `road`), x the tangent in that
     plane, origin the centre-line point moved onto the plane along the normal."""
     o_p, z = road[7:10], road[16:19] / np.linalg.norm(road[16:19])
     x = tangent - np.dot(tangent, z) * z
@@ -167,7 +167,7 @@ def _state_function(aba_model: VehicleModel) -> ca.Function:
 
 def _balance_solver(aba_model: VehicleModel, state: ca.Function):
     y, data = ca.SX.sym("y", 7), ca.SX.sym("data", 31)
-    u, road = ca.SX.sym("u", aba_model.nu), ca.SX.sym("road", 19)
+    u, road = ca.SX.sym("u", aba_model.nu), ca.SX.sym("road", ROAD_SIZE)
     p = ca.SX.sym("p", len(aba_model.param_names))
     x = state(y, data)
     xdot, _ = aba_model.dynamics(x, ca.SX(0, 1), u, road, p)
@@ -186,7 +186,7 @@ def _radius_ratio(aba_model: VehicleModel, state: ca.Function, Y, data, u_pts, r
     names = aba_model.output_extra_names
     cols = [names.index(f"loaded_radius_{w}") for w in ("fl", "fr", "rl", "rr")]
     y, dat = ca.SX.sym("y", 7), ca.SX.sym("data", 31)
-    u, road, par = ca.SX.sym("u", aba_model.nu), ca.SX.sym("road", 19), ca.SX.sym("p", len(p))
+    u, road, par = ca.SX.sym("u", aba_model.nu), ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("p", len(p))
     extra = aba_model.outputs(state(y, dat), ca.SX(0, 1), u, road, par)[5]
     radius = ca.Function("loaded_radius", [y, dat, u, road, par], [extra[cols]]).map(len(Y))
     return car.wheel_radius / np.asarray(radius(Y.T, data.T, u_pts.T, roads.T, np.tile(p, (len(Y), 1)).T)).T
@@ -217,12 +217,12 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road_mo
     idx = {name: i for i, name in enumerate(dt_model.state_names)}
     pts, ks, taus, ts = _dt_points(dt_traj, frames, colloc)
     N, d = frames.n_intervals, colloc.degree
-    roads_n = road_vectors(frames)
-    roads_c = collocation_roads(frames, colloc, road_mode).T  # (N*d, 19)
+    roads_n = road_vectors(frames, road_mode, aba_model.contact_reach)
+    roads_c = collocation_roads(frames, colloc, road_mode, aba_model.contact_reach).T  # (N*d, ROAD_SIZE)
     n_pts = len(pts)
     # per point: frame data, twist in {C}
     base = np.zeros((n_pts, 31))
-    roads = np.zeros((n_pts, 19))
+    roads = np.zeros((n_pts, ROAD_SIZE))
     yaw_target = np.zeros(n_pts)
     for i in range(n_pts):
         k = ks[i]

@@ -14,7 +14,7 @@ class MeshSettings:
     curvature_weight: float = 0.5  # 0 = uniform; larger packs more nodes into corners
     degree: int = 3  # collocation polynomial degree d
     scheme: str = "radau"  # "radau" (L-stable) or "legendre"
-    road: str = "interpolated"  # "interval_frame" (the paper) or "interpolated" across the interval
+    road: str = "surface"  # the multibody's road: "surface", "interpolated" or "interval_frame" (planes)
 
 
 @dataclass(frozen=True)

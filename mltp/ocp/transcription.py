@@ -26,6 +26,7 @@ import numpy as np
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
 from mltp.track.frames import TrackFrames
+from mltp.track.surface import PATCH_SIZE, patch_reach, surface_patches, tangent_patches
 from mltp.vehicle.model import ROAD_SIZE, VehicleModel, frame_vector
 
 
@@ -47,9 +48,49 @@ def frame_matrix(frames: TrackFrames) -> np.ndarray:
                      for k in range(frames.n_intervals + 1)])
 
 
-def road_vectors(frames: TrackFrames, g: float = 9.81) -> np.ndarray:
-    """(N+1, 19) road data (omega, gravity in {S}, the frame) at the nodes."""
-    return np.hstack([frames.omega, frames.gravity_in_frame(g), frame_matrix(frames)])
+ROAD_MODES = ("surface", "interpolated", "interval_frame")
+
+
+def _patches(frames: TrackFrames, s, origin, rotation, omega_z, width_left, width_right, mode: str,
+             reach: float) -> np.ndarray:
+    """The road patches at points of the mesh: the ribbon surface ("surface", for a model that
+    contacts the road where its wheels are, reach > 0) or the points' road-frame planes."""
+    if mode == "surface" and reach > 0.0 and frames.surface is not None:
+        return surface_patches(frames.surface, s, patch_reach(reach, omega_z, width_left, width_right))
+    return tangent_patches(origin, rotation)
+
+
+def road_vectors(frames: TrackFrames, mode: str = "surface", reach: float = 0.0, g: float = 9.81) -> np.ndarray:
+    """(N+1, ROAD_SIZE) road data (omega, gravity in {S}, the frame, the road patch) at the nodes;
+    `reach`: the model's `contact_reach`."""
+    patches = _patches(frames, frames.s, frames.origin, frames.rotation, frames.omega[:, 2],
+                       frames.width_left, frames.width_right, mode, reach)
+    return np.hstack([frames.omega, frames.gravity_in_frame(g), frame_matrix(frames), patches])
+
+
+def collocation_roads(frames: TrackFrames, col: Collocation, mode: str, reach: float = 0.0,
+                      taus: np.ndarray | None = None, interval: int | None = None) -> np.ndarray:
+    """(ROAD_SIZE, N*d) road data at the collocation points (or at `taus`) of every interval (or of
+    `interval` alone): the interval's frame ("interval_frame", the paper) or the frames interpolated
+    in tau, with the ribbon's patch at the interpolated arc length ("surface") or the plane of that
+    point's frame."""
+    if mode not in ROAD_MODES:
+        raise ValueError(f"unknown road mode {mode!r}: expected one of {', '.join(ROAD_MODES)}")
+    taus = col.tau[1:] if taus is None else np.atleast_1d(np.asarray(taus, float))
+    ks = np.arange(frames.n_intervals) if interval is None else np.array([interval])
+    w = np.zeros(len(taus)) if mode == "interval_frame" else taus
+
+    def at_points(values: np.ndarray) -> np.ndarray:
+        values = values.reshape(frames.n_intervals + 1, -1)
+        pts = values[ks, None, :] * (1 - w)[None, :, None] + values[ks + 1, None, :] * w[None, :, None]
+        return pts.reshape(len(ks) * len(taus), -1)
+
+    base = at_points(road_vectors(frames, "interval_frame")[:, :ROAD_SIZE - PATCH_SIZE])
+    s = at_points(frames.s)[:, 0]
+    origin, rotation = base[:, 7:10], base[:, 10:19].reshape(-1, 3, 3).transpose(0, 2, 1)
+    patches = _patches(frames, s, origin, rotation, at_points(frames.omega[:, 2])[:, 0],
+                       at_points(frames.width_left)[:, 0], at_points(frames.width_right)[:, 0], mode, reach)
+    return np.hstack([base, patches]).T
 
 
 @dataclass
@@ -69,6 +110,8 @@ class Transcription:
     objective_hessian: tuple  # constant (quadratic cost): (rows, cols, values) of the full Hessian
     linear_jacobian: tuple  # constant Jacobian (rows, cols, values) of the linear constraints
     affine_residuals: ca.MX  # g less the blocks' contributions: affine in w (see `mltp.ocp.derivatives`)
+    roads_nodes: np.ndarray  # (ROAD_SIZE, N+1) road data at the nodes
+    roads_points: np.ndarray  # (ROAD_SIZE, N*d) road data at the collocation points
 
     @property
     def n_variables(self) -> int:
@@ -220,20 +263,6 @@ def _node_function(model: VehicleModel) -> ca.Function:
                        [ca.vertcat(ds, n, alg / ca.DM(model.alg_scale), g)])
 
 
-def collocation_roads(frames: TrackFrames, col: Collocation, mode: str) -> np.ndarray:
-    """(6, N*d) road data at the collocation points: the interval's frame or interpolated in tau."""
-    road = road_vectors(frames)
-    N, d = frames.n_intervals, col.degree
-    if mode == "interval_frame":
-        w = np.zeros(d)
-    elif mode == "interpolated":
-        w = col.tau[1:]
-    else:
-        raise ValueError(f"unknown road mode {mode!r}: expected 'interval_frame' or 'interpolated'")
-    pts = road[:-1, None, :] * (1 - w)[None, :, None] + road[1:, None, :] * w[None, :, None]
-    return pts.reshape(N * d, ROAD_SIZE).T
-
-
 def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, start: StartSettings,
                objective: ObjectiveSettings, car_half_width: float, h_scale: float,
                threads: int = 1) -> Transcription:
@@ -262,8 +291,8 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     x_ref = np.array(model.reference.map(N + 1)(frame_mat)).T  # (N+1, nx)
     for i in model.angle_states:  # continuous along the mesh: a lap's heading grows by 2 pi
         x_ref[:, i] = np.unwrap(x_ref[:, i])
-    roads_c = collocation_roads(frames, col, mesh.road)
-    roads_n = road_vectors(frames).T
+    roads_c = collocation_roads(frames, col, mesh.road, model.contact_reach)
+    roads_n = road_vectors(frames, mesh.road, model.contact_reach).T
 
     linear = _linear_function(model, col, h_scale)
     point = _point_function(model)
@@ -322,7 +351,8 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     nlp = {"x": w, "p": p, "f": cost, "g": ca.vertcat(*g_parts)}
     q = _rate_penalty_hessian(slices, objective, nu, N, frames.closed)
     return Transcription(model, frames, col, nlp, lbw, ubw, np.concatenate(lbg), np.concatenate(ubg),
-                         h_scale, x_ref, slices, blocks, q, linear_jac, ca.vertcat(*affine_parts))
+                         h_scale, x_ref, slices, blocks, q, linear_jac, ca.vertcat(*affine_parts),
+                         roads_n, roads_c)
 
 
 def map_over_mesh(fn: ca.Function, n: int, threads: int) -> ca.Function:

@@ -9,7 +9,8 @@ line, omega_y its normal curvature (positive on a crest), omega_x the banking ra
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -26,6 +27,9 @@ class TrackFrames:
     omega: np.ndarray  # (N+1, 3) angular velocity of {S} per metre, in {S} [rad/m]
     width_left: np.ndarray  # (N+1,) distance from the centre line to the left edge [m]
     width_right: np.ndarray  # (N+1,) distance to the right edge [m]
+    #: s -> (c(s), y_s(s)) of the road surface anywhere (`Ribbon.surface_points`); None for frames
+    #: made by hand, which are planar: their road is each frame's plane
+    surface: Callable | None = field(default=None, compare=False, repr=False)
 
     @property
     def n_intervals(self) -> int:

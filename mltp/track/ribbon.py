@@ -274,6 +274,16 @@ class Ribbon:
         """
         return self._euler_and_omega(self._as_s(s))[2][..., 2]
 
+    def surface_points(self, s):
+        """Centre-line points c(s) (n, 3) and left unit vectors y_s(s) (n, 3) of the ribbon surface
+        p(s, n) = c(s) + n y_s(s) at any s: wrapped on a closed lap; an open sector's surface goes on
+        as the plane of its end frame beyond either end (the wheels reach past the first and last node)."""
+        s = np.asarray(s, float).ravel()
+        inside = np.mod(s, self.length) if self.closed else np.clip(s, 0.0, self.length)
+        q, euler, _ = self._euler_and_omega(inside)
+        rotation = euler_zyx_to_rotation(euler)
+        return q[:, :3] + (s - inside)[:, None] * rotation[:, :, 0], rotation[:, :, 1]
+
     def frames(self, s_nodes) -> TrackFrames:
         """Track frames {S_k} at the arc lengths s_nodes (strictly increasing, within [0, length])."""
         s = self._as_s(np.asarray(s_nodes, float).ravel())
@@ -283,7 +293,8 @@ class Ribbon:
         rotation = euler_zyx_to_rotation(euler)
         return TrackFrames(name=self.name, closed=self.closed, length=self.length, s=s,
                            origin=q[:, :3].copy(), rotation=rotation, euler_zyx=euler, omega=omega,
-                           width_left=q[:, _WL].copy(), width_right=q[:, _WR].copy())
+                           width_left=q[:, _WL].copy(), width_right=q[:, _WR].copy(),
+                           surface=self.surface_points)
 
     # ----------------------------------------------------------------------------- validation
     def check(self) -> None:

@@ -1,8 +1,9 @@
 """Tyre-road contact of the multibody model: frame {N}, penalty normal load, Magic Formula.
 
-Paper sec. 2.3 (Fig. 5). The road is locally the plane through o with unit normal n (the xy-plane
-of the track frame; n is re-normalised because the transcription may interpolate the frame
-linearly). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose g_gh):
+Paper sec. 2.3 (Fig. 5). The road under a wheel is the tangent plane (origin o, unit normal n) of
+the road surface at the foot of the wheel's lowest point (`RoadPatch.contact_plane`): the plane is
+a function of where the wheel is on a surface fixed in space, so the road does no work on the car
+(`RoadPlane`: one plane, for a flat road and the paper's frame planes). For a wheel with centre c and spin axis y_h (knuckle frame {H}, pose g_gh):
 
 - {N}: x_n = (y_h x n) / |y_h x n| (wheel plane meets road plane, forward), z_n = n,
   y_n = z_n x x_n (to the left, in the road plane);
@@ -37,8 +38,76 @@ from dataclasses import dataclass
 import casadi as ca
 
 from mltp.spatial import rotation, translation
+from mltp.track.surface import PATCH_DEGREE, PATCH_SIZE
 from mltp.vehicle import tyre
 from mltp.vehicle.params import MagicFormula
+
+#: Gauss-Newton steps of a foot on a patch from its reference point (the first lands on its plane)
+FOOT_STEPS = 2
+
+
+@dataclass(frozen=True)
+class RoadPlane:
+    """One plane through `origin` with normal `normal` (casadi or numbers; normalised here), the
+    road under every wheel."""
+
+    origin: object
+    normal: object
+
+    def contact_plane(self, hub, lowest_point):
+        return self.origin, self.normal / ca.norm_2(self.normal)
+
+
+@dataclass(frozen=True)
+class RoadPatch:
+    """The road surface p(u, n) = c(u) + n y(u) of a patch (`mltp.track.surface`, PATCH_SIZE
+    entries, u the arc length from the reference over the reach)."""
+
+    data: object
+
+    def _curves(self, u):
+        """c, dc/du, y, dy/du at u (Horner on the ascending coefficients)."""
+        k = PATCH_DEGREE + 1
+        out = []
+        for block in (0, 1):
+            coef = ca.reshape(self.data[1 + 3 * k * block:1 + 3 * k * (block + 1)], k, 3).T  # (3, k)
+            value, slope = coef[:, k - 1], ca.SX.zeros(3)
+            for j in range(k - 2, -1, -1):
+                slope = slope * u + value
+                value = value * u + coef[:, j]
+            out += [value, slope]
+        return out
+
+    def foot(self, point, start=(0.0, 0.0), steps: int = FOOT_STEPS):
+        """(u, n) of the surface point whose normal passes through `point`: Gauss-Newton from
+        `start` (from the reference, the first step lands on the reference plane)."""
+        u, n = start
+        for _ in range(steps):
+            c, dc, y, dy = self._curves(u)
+            p_u, r = dc + n * dy, point - c - n * y
+            a11, a12, a22 = ca.dot(p_u, p_u), ca.dot(p_u, y), ca.dot(y, y)
+            b1, b2 = ca.dot(p_u, r), ca.dot(y, r)
+            det = a11 * a22 - a12 * a12
+            u, n = u + (a22 * b1 - a12 * b2) / det, n + (a11 * b2 - a12 * b1) / det
+        return u, n
+
+    def plane_at(self, u, n):
+        c, dc, y, dy = self._curves(u)
+        normal = ca.cross(dc + n * dy, y)
+        return c + n * y, normal / ca.norm_2(normal)
+
+    def contact_plane(self, hub, lowest_point):
+        """The tangent plane at the foot of the wheel's lowest point: the foot of the hub first (its
+        lowest point over that plane is within a camber offset of the true one), then one more
+        step from there to the foot of `lowest_point(normal)`."""
+        foot_hub = self.foot(hub)
+        _, normal = self.plane_at(*foot_hub)
+        return self.plane_at(*self.foot(lowest_point(normal), start=foot_hub, steps=1))
+
+
+def road_patch(road_tail) -> RoadPatch:
+    """The patch in the last PATCH_SIZE entries of a model's `road` vector."""
+    return RoadPatch(road_tail[road_tail.numel() - PATCH_SIZE:])
 
 @dataclass(frozen=True)
 class TyreContact:
@@ -71,21 +140,31 @@ class ContactForces:
     camber: object  # gamma [rad]
     deflection: object  # d [m]
     loaded_radius: object  # R_l, hub to contact point in the wheel plane [m]
+    deflection_rate: object  # d_dot = -n . v_P [m/s]
+    point: object  # O_n in {G}
+    normal: object  # n in {G}
+    x_n: object  # {N}'s forward axis in {G}
+    y_n: object  # {N}'s lateral axis in {G}
 
 
-def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactForces:
-    """Contact forces of the wheel on knuckle pose g_gh, knuckle twist V_h (in {H}) and spin
-    omega (relative to the knuckle), on the road plane through `origin` with normal `normal`."""
-    R, c = rotation(g_gh), translation(g_gh)
-    n = normal / ca.norm_2(normal)
-    y_h = R[:, 1]
+def _lowest_point(c, y_h, n, radius):
+    """(P, r_up, x_n): the lowest point of the wheel's circle over a plane of normal n."""
     x_n = ca.cross(y_h, n)
     x_n = x_n / ca.norm_2(x_n)
-    y_n = ca.cross(n, x_n)
     r_up = ca.cross(x_n, y_h)
+    return c - radius * r_up, r_up, x_n
+
+
+def tyre_contact(t: TyreContact, g_gh, V_h, omega, road) -> ContactForces:
+    """Contact forces of the wheel on knuckle pose g_gh, knuckle twist V_h (in {H}) and spin
+    omega (relative to the knuckle), on `road` (a `RoadPatch` or `RoadPlane`)."""
+    R, c = rotation(g_gh), translation(g_gh)
+    y_h = R[:, 1]
+    origin, n = road.contact_plane(c, lambda normal: _lowest_point(c, y_h, normal, t.unloaded_radius)[0])
+    P, r_up, x_n = _lowest_point(c, y_h, n, t.unloaded_radius)
+    y_n = ca.cross(n, x_n)
     cos_g = ca.dot(n, r_up)
     gamma = ca.atan2(-ca.dot(y_h, n), cos_g)
-    P = c - t.unloaded_radius * r_up
     d = -ca.dot(n, P - origin)
     O_n = P + d * n
     v_h, w_h = V_h[0:3], V_h[3:6]
@@ -116,4 +195,9 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, origin, normal) -> ContactFor
         camber=gamma,
         deflection=d,
         loaded_radius=loaded_radius,
+        deflection_rate=d_dot,
+        point=O_n,
+        normal=n,
+        x_n=x_n,
+        y_n=y_n,
     )

@@ -35,7 +35,7 @@ import numpy as np
 
 from mltp.vehicle import tyre
 from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
-from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
+from mltp.vehicle.params import PARAMETER_FIELDS, CarParams, setup_parameters
 from mltp.vehicle.quasi_steady import trim
 from mltp.vehicle.scales import car_scales
 
@@ -48,10 +48,6 @@ EXTRA = ("ax", "ay", "Fx_fl", "Fx_fr", "Fx_rl", "Fx_rr", "Fy_fl", "Fy_fr", "Fy_r
          "slip_ratio_fl", "slip_ratio_fr", "slip_ratio_rl", "slip_ratio_rr",
          "slip_angle_fl", "slip_angle_fr", "slip_angle_rl", "slip_angle_rr", "power")
 EXTRA_UNITS = ("m/s^2", "m/s^2") + ("N",) * 8 + ("-",) * 4 + ("rad",) * 4 + ("W",)
-
-def _setup(p) -> dict:
-    return {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
-
 
 def wheel_torques(T, brake_balance, eps: float):
     """Paper eq. 18: drive T+ to the rear through an open differential, brake T- split by k_b; T+ is
@@ -75,15 +71,17 @@ def vertical_loads(car: CarParams, sp: dict, X, Y, normal_accel, g_z, v_x):
     return ca.vertcat(0.5 * front - dz_f, 0.5 * front + dz_f, 0.5 * rear - dz_r, 0.5 * rear + dz_r)
 
 
-def slip_control_rows(car: CarParams, slip_ratios, fz):
+def slip_control_rows(car: CarParams, slip_ratios, fz=None):
     """Path rows (and their bounds) of `car.slip_control`: each slip ratio over the tyre's peak slip,
-    weighted by F_z / (F_z + F_lift), within [-1, 1], so that every loaded wheel stays on (within
-    F_lift / F_z of) the stable branch of F_x(kappa), where its fast spin mode (time constant
-    I v / (R^2 K_x), far shorter than a mesh interval) decays, while a lifting wheel, whose spin
-    moves the car no more, is let go (F_lift: `CarScales.lift_load`); none without."""
+    within [-1, 1], so that every loaded wheel stays on the stable branch of F_x(kappa), where its
+    fast spin mode (time constant I v / (R^2 K_x), far shorter than a mesh interval) decays; none
+    without. Given the loads `fz` of a model whose wheels can leave the road (the multibody), each
+    row is weighted by F_z / (F_z + F_lift) (`CarScales.lift_load`): a lifting wheel, whose spin
+    moves the car no more, is let go. The double-track's quasi-static loads never lift a wheel off
+    the road (its F_z >= 0 row), so it keeps the plain rows."""
     if not car.slip_control:
         return ca.SX(0, 1), np.zeros(0), np.zeros(0)
-    weight = fz / (fz + car_scales(car).lift_load)
+    weight = 1.0 if fz is None else fz / (fz + car_scales(car).lift_load)
     return weight * slip_ratios / tyre.peak_slip_ratio(car.tyre), -np.ones(4), np.ones(4)
 
 
@@ -99,7 +97,7 @@ def build(car: CarParams) -> VehicleModel:
     u = ca.SX.sym("u", len(CONTROLS))
     road = ca.SX.sym("road", ROAD_SIZE)
     p = ca.SX.sym("p", len(PARAMETER_FIELDS))
-    sp = _setup(p)
+    sp = setup_parameters(p)
     scales = car_scales(car)
     s, n, xi, vx, vy, r = (x[i] for i in range(6))
     omega = x[6:10]
@@ -157,7 +155,7 @@ def build(car: CarParams) -> VehicleModel:
                            ["x", "z", "u", "road", "p"], ["xdot", "alg"])
 
     power = t_drive * 0.5 * (omega[2] + omega[3])
-    rows, path_lb, path_ub = slip_control_rows(car, ca.vertcat(*kap), tyre.smooth_positive(fz, scales.load_eps))
+    rows, path_lb, path_ub = slip_control_rows(car, ca.vertcat(*kap))
     path = ca.Function("path", [x, z, u, road, p], [ca.vertcat(power / sp["max_power"], fz / scales.corner_load, rows)],
                        ["x", "z", "u", "road", "p"], ["g"])
     path_lb = np.r_[-np.inf, 0, 0, 0, 0, path_lb]

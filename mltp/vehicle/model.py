@@ -2,10 +2,12 @@
 
 Signals exchanged with the transcription (all casadi Functions, SX inside):
 - `frame` (13): a node frame {S_k}: s_k [m], origin o_k (3) [m], R_gs column-major (9).
-- `road` (19): the ribbon data at a point, (omega_x, omega_y, omega_z) [rad/m] = angular velocity of
+- `road` (ROAD_SIZE): the ribbon data at a point, (omega_x, omega_y, omega_z) [rad/m] = angular velocity of
   {S} per metre in {S}, (g_x, g_y, g_z) [m/s^2] = gravity expressed in {S}
   (see `mltp.track.frames`), then the 13 entries of the local road frame (its xy-plane is the road
-  plane a multibody tyre contacts). Between nodes the transcription may interpolate road linearly.
+  plane of the point), then the road patch (`mltp.track.surface`: the ribbon surface around the
+  point, which the multibody's tyres contact; PATCH_SIZE entries). Between nodes the transcription
+  interpolates the frame entries linearly (`mltp.ocp.transcription.collocation_roads`).
 - `p`: setup parameters (`param_names`), NLP parameters so that sweeps rebuild nothing.
 
 Functions (names are what `casadi.Function.name()` returns):
@@ -26,8 +28,10 @@ from typing import Callable
 import casadi as ca
 import numpy as np
 
+from mltp.track.surface import PATCH_SIZE
+
 FRAME_SIZE = 13
-ROAD_SIZE = 6 + FRAME_SIZE
+ROAD_SIZE = 6 + FRAME_SIZE + PATCH_SIZE
 
 
 def frame_vector(s: float, origin: np.ndarray, rotation: np.ndarray) -> np.ndarray:
@@ -72,6 +76,7 @@ class VehicleModel:
     angle_states: tuple[int, ...] = ()  # states whose reference is an angle, unwrapped along the mesh
     lateral_periodic: bool = False  # closed laps: add n_N = n_0 (a model whose n is not a state)
     row_scale: np.ndarray | None = None  # (nx) each state's collocation rows are divided by this (None: 1)
+    contact_reach: float = 0.0  # [m] how far from the reference point its tyres touch the road (0: none)
     vertical_states: tuple[int, ...] = ()  # the stiff vertical subsystem a mapped start is projected onto
     # (heave, pitch, roll, their rates, suspension travels and rates: `mltp.ocp.projection`)
 

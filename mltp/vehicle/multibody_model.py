@@ -21,12 +21,12 @@ symbolically; the mass does not (the tree's inertias are fixed at build time: re
 change the mass). The steer is piecewise constant per interval like the double-track's controls,
 so deltadot = deltaddot = 0. No algebraic variables (nz = 0).
 
-Road (19 = omega_S, gravity in {S}, the road frame s, o, R_gs): the tyres contact the plane through
-o with normal R_gs[:, 2]; gravity is taken from {G} (the road's gravity entries are that vector
-in {S}, redundant here) and the ribbon's omega is not needed. Neglected: the ribbon's curvature
-under the contact patches (the plane is tangent at the frame's origin: on a crest of normal
-curvature omega_y the wheels a metre away sit omega_y / 2 m^2 too high), anti-roll bars, bump
-stops, and the chassis' compliance.
+Road (`mltp.vehicle.model`): the tyres contact the road patch at the end of the road vector
+(`mltp.vehicle.contact`: the ribbon surface where each wheel is, or a frame's plane); gravity is
+taken from {G} (the road's gravity entries are that vector in {S}, redundant here) and the ribbon's
+omega is not needed. `contact_reach`, the wheels' farthest distance from the CoM along the car
+plus a wheel radius, sizes the patches. Neglected: anti-roll bars, bump stops, and the chassis'
+compliance.
 """
 from __future__ import annotations
 
@@ -39,13 +39,13 @@ import numpy as np
 from mltp.spatial import Ad_star
 from mltp.spatial.so3 import rot_zyx
 from mltp.track.ribbon import euler_zyx_to_rotation
-from mltp.vehicle.contact import ContactForces, TyreContact, tyre_contact
+from mltp.vehicle.contact import ContactForces, RoadPlane, TyreContact, road_patch, tyre_contact
 from mltp.vehicle.double_track import EXTRA as DT_EXTRA
 from mltp.vehicle.double_track import EXTRA_UNITS as DT_EXTRA_UNITS
 from mltp.vehicle.double_track import slip_control_rows, wheel_torques
 from mltp.vehicle.model import FRAME_SIZE, ROAD_SIZE, VehicleModel, unpack_frame
 from mltp.vehicle.multibody import CORNERS, N_STATES, STATE_NAMES, MultibodyParams, aba
-from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
+from mltp.vehicle.params import PARAMETER_FIELDS, CarParams, setup_parameters
 from mltp.vehicle.suspension import SuspensionSetup
 from mltp.vehicle.scales import car_scales
 
@@ -103,46 +103,58 @@ class MultibodyVehicle:
         )
         return cls(car, tree, contact, suspension.spring_rate, suspension.damping, cog)
 
-    def wrenches(self, x, T, delta, origin, normal, sp, l0, v_air, tyre: TyreContact):
-        """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated); v_air: the
-        car's CoM velocity through the air (at rest) in {B}."""
-        car = self.car
-        torques, t_drive = wheel_torques(T, sp["brake_balance"], car_scales(car).torque_split_eps)
+    def wheel_torques(self, T, sp):
+        """(drive (4), brake (4), T+): each wheel's drive and brake torque about y_h (eq. 18)."""
+        torques, t_drive = wheel_torques(T, sp["brake_balance"], car_scales(self.car).torque_split_eps)
         drive = [0.0, 0.0, 0.5 * t_drive, 0.5 * t_drive]
-        brake = [torques[k] - drive[k] for k in range(4)]
-        tau = ca.vertcat(*[
+        return drive, [torques[k] - drive[k] for k in range(4)], t_drive
+
+    def aero_wrenches(self, sp, v_air):
+        """(drag, downforce) wrenches on the chassis in {B}: drag at the CoM, the downforce split
+        k_a / (1 - k_a) at the axles (their moment pitches the car)."""
+        car = self.car
+        f_drag, f_lift = aero_forces(car.rho_air * car.frontal_area, sp["cd"], sp["cl"], v_air)
+        cog = ca.DM(self.cog)
+        down = ((cog + ca.DM([car.a, 0.0, 0.0]), sp["aero_balance"] * f_lift),
+                (cog - ca.DM([car.b, 0.0, 0.0]), (1 - sp["aero_balance"]) * f_lift))
+        return (ca.vertcat(f_drag, ca.cross(cog, f_drag)),
+                sum((ca.vertcat(f, ca.cross(r, f)) for r, f in down), ca.DM.zeros(6)))
+
+    def spring_forces(self, x, delta, l0):
+        """tau (4): the suspension springs' and dampers' generalised forces on the travels."""
+        return ca.vertcat(*[
             j.spring_generalised_force(x[I_Z + k], x[I_ZDOT + k], delta, 0.0,
                                        self.spring_rate[k], l0[k], self.damping[k])
             for k, j in enumerate(self.tree.joints)
         ])
-        f_drag, f_lift = aero_forces(car.rho_air * car.frontal_area, sp["cd"], sp["cl"], v_air)
-        cog = ca.DM(self.cog)
-        aero_forces_at = (
-            (cog, f_drag),
-            (cog + ca.DM([car.a, 0.0, 0.0]), sp["aero_balance"] * f_lift),
-            (cog - ca.DM([car.b, 0.0, 0.0]), (1 - sp["aero_balance"]) * f_lift),
-        )
-        W_aero = sum((ca.vertcat(f, ca.cross(r, f)) for r, f in aero_forces_at), ca.DM.zeros(6))
+
+    def wrenches(self, x, T, delta, road, sp, l0, v_air, tyre: TyreContact):
+        """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated); road: what
+        the tyres touch (`RoadPatch` or `RoadPlane`); v_air: the car's CoM velocity through the air
+        (at rest) in {B}."""
+        drive, brake, t_drive = self.wheel_torques(T, sp)
+        tau = self.spring_forces(x, delta, l0)
+        W_drag, W_down = self.aero_wrenches(sp, v_air)
         contacts: list[ContactForces] = []
 
         def W_be(kin):
-            W = W_aero
+            W = W_drag + W_down
             for k, c in enumerate(kin.corners):
                 W = W - Ad_star(c.joint.g_bh) @ (E_Y * drive[k])
             return W
 
         def W_we(kin):
             for k, c in enumerate(kin.corners):
-                contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], origin, normal))
+                contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], road))
             return ca.horzcat(*[contacts[k].W_h + E_Y * (drive[k] + brake[k]) for k in range(4)])
 
         W_he = ca.horzcat(*[-E_Y * brake[k] for k in range(4)])
         return tau, W_be, W_he, W_we, contacts, t_drive
 
-    def xdot(self, x, u, origin, normal, sp, l0, v_air, tyre: TyreContact):
+    def xdot(self, x, u, road, sp, l0, v_air, tyre: TyreContact):
         """(x_dot, contacts, t_drive): the ABA with the wrenches above (deltadot = deltaddot = 0)."""
         tau, W_be, W_he, W_we, contacts, t_drive = self.wrenches(
-            x, u[0], u[1], origin, normal, sp, l0, v_air, tyre)
+            x, u[0], u[1], road, sp, l0, v_air, tyre)
         x_dot = aba(self.tree, x, u[1], 0.0, 0.0, tau, W_be, W_he, W_we)
         return x_dot, contacts, t_drive
 
@@ -158,7 +170,7 @@ class MultibodyVehicle:
         p, l0, v_aero = ca.SX.sym("p", len(PARAMETER_FIELDS)), ca.SX.sym("l0", 4), ca.SX.sym("v_aero")
         tyre = self.tyre if friction else self.frictionless()
         v_air = rot_zyx(x[3:6]).T @ ca.vertcat(v_aero, 0.0, 0.0)
-        x_dot, contacts, _ = self.xdot(x, u, o, n, _setup(p), l0, v_air, tyre)
+        x_dot, contacts, _ = self.xdot(x, u, RoadPlane(o, n), setup_parameters(p), l0, v_air, tyre)
         return ca.Function("accelerations", [x, u, o, n, p, l0, v_aero],
                            [x_dot, ca.vertcat(*[c.fz for c in contacts]),
                             ca.vertcat(*[c.loaded_radius for c in contacts])],
@@ -245,10 +257,6 @@ def aero_forces(rho_area, cd, cl, v_air):
     return drag, lift
 
 
-def _setup(p) -> dict:
-    return {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
-
-
 def euler_zyx(R: np.ndarray) -> np.ndarray:
     """(yaw, pitch, roll) of R = Rz Ry Rx (pitch within +-pi/2)."""
     return np.array([np.arctan2(R[1, 0], R[0, 0]), -np.arcsin(np.clip(R[2, 0], -1.0, 1.0)),
@@ -296,10 +304,9 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     x, z = ca.SX.sym("x", N_STATES), ca.SX.sym("z", 0)
     u, road = ca.SX.sym("u", 2), ca.SX.sym("road", ROAD_SIZE)
     p = ca.SX.sym("p", len(PARAMETER_FIELDS))
-    sp = _setup(p)
-    _, origin, R_road = unpack_frame(road[6:6 + FRAME_SIZE])
+    sp = setup_parameters(p)
     v_air = x[6:9] + ca.cross(x[9:12], ca.DM(mv.cog))  # the car's CoM, in {B}
-    x_dot, contacts, t_drive = mv.xdot(x, u, origin, R_road[:, 2], sp, ca.DM(l0), v_air, mv.tyre)
+    x_dot, contacts, t_drive = mv.xdot(x, u, road_patch(road), sp, ca.DM(l0), v_air, mv.tyre)
     alg = ca.SX(0, 1)
     args, names = [x, z, u, road, p], ["x", "z", "u", "road", "p"]
     dynamics = ca.Function("dynamics", args, [x_dot, alg], names, ["xdot", "alg"])
@@ -409,4 +416,5 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=periodic, start_state=start_state, initial_guess=initial_guess, angle_states=(I_YAW,),
         lateral_periodic=True, vertical_states=VERTICAL_STATES,
+        contact_reach=max(car.a, car.b) + car.wheel_radius,
     )

@@ -99,5 +99,10 @@ SETUP_PARAMETERS: dict[str, str] = {
 PARAMETER_FIELDS: tuple[str, ...] = tuple(dict.fromkeys(SETUP_PARAMETERS.values()))
 
 
+def setup_parameters(p) -> dict:
+    """The setup-parameter vector p (`PARAMETER_FIELDS` order) as a mapping name -> entry."""
+    return {name: p[i] for i, name in enumerate(PARAMETER_FIELDS)}
+
+
 def car_field_names() -> tuple[str, ...]:
     return tuple(f.name for f in fields(CarParams))
