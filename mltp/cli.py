@@ -489,6 +489,10 @@ def regress(
         table.add_row(o.case.name, o.status, "-" if o.case.expected_s is None else f"{o.case.expected_s:.6f}",
                       f"{o.got_s:.6f}", "-" if d is None else f"{d:+.2e}", f"{o.case.tolerance_s:.1e}", verdict)
     out.print(table)
+    missing = [o.case.name for o in outcomes if o.case.expected_s is None]
+    if missing and not update:
+        out.print(f"no expected value for {', '.join(missing)}: run `mltp regress {baselines} --update` "
+                  "to store the times just solved", markup=False)
     if update:
         n = update_baselines(baselines, outcomes)
         out.print(f"{baselines}: {n} expected values updated")

@@ -11,7 +11,7 @@ A baselines file lists cases:
         tolerance_s: 1.0e-3
 
 A case passes when it converges and |got - expected| <= tolerance. `update_baselines` rewrites
-the expected values of the converged cases (the rest of the file's layout is regenerated).
+the expected values of the converged cases in place: every other line, comments included, stays.
 """
 from __future__ import annotations
 
@@ -21,7 +21,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from mltp.config import InputError, Problem, load_run
@@ -122,22 +121,41 @@ def run_regression(cases: list[Case], on_case: Callable[[CaseOutcome], None] | N
 
 
 def update_baselines(path: Path, outcomes: list[CaseOutcome]) -> int:
-    """Rewrite `path` with the sector times of the converged outcomes as expected values (atomically);
-    returns how many were updated. Cases that did not converge keep their old value."""
-    cases = []
+    """Write the sector times of the converged outcomes into `path` as expected values (atomically);
+    returns how many were updated. Only each case's `expected_s` value changes (a case without the
+    key gets one after its name); comments and layout stay. Cases that did not converge keep theirs."""
+    document = read_yaml(path)
+    lines = path.read_text().splitlines(keepends=True)
+    index = {c["name"]: i for i, c in enumerate(document.data["cases"])}
+    inserts = []
     updated = 0
     for o in outcomes:
-        c = o.case
-        expected = c.expected_s
-        if o.status == "converged":
-            expected = round(o.got_s, 6)
-            updated += 1
-        cases.append({"name": c.name, "config": c.config_text, "overrides": list(c.overrides), "model": c.model,
-                      "expected_s": expected, "tolerance_s": c.tolerance_s})
-    text = ("# Lap-time baselines for `mltp regress` (rewritten by `mltp regress --update`).\n"
-            + yaml.safe_dump({"cases": cases}, sort_keys=False, default_flow_style=None))
+        if o.status != "converged":
+            continue
+        i = index[o.case.name]
+        value = f"{round(o.got_s, 6)}"
+        line = document.lines.get(("cases", i, "expected_s"))
+        if line is not None:
+            lines[line - 1] = _with_value(lines[line - 1], "expected_s", value)
+        else:
+            name_line = document.lines[("cases", i, "name")]
+            text = lines[name_line - 1]
+            column = text.index("name:")
+            inserts.append((name_line, " " * column + f"expected_s: {value}\n"))
+        updated += 1
+    for after, text in sorted(inserts, reverse=True):
+        lines.insert(after, text)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     with os.fdopen(fd, "w") as fh:
-        fh.write(text)
+        fh.write("".join(lines))
     os.replace(tmp, path)
     return updated
+
+
+def _with_value(line: str, key: str, value: str) -> str:
+    """`line` (holding `key: old  # comment`) with the value replaced, the comment kept."""
+    head, rest = line.split(f"{key}:", 1)
+    old = rest.split("#", 1)[0].rstrip("\n").strip()
+    comment = rest[rest.index("#"):].rstrip("\n") if "#" in rest else ""
+    padding = " " * max(1, len(old) - len(value) + 1) if comment else ""
+    return f"{head}{key}: {value}{padding}{comment}\n"

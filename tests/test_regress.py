@@ -51,3 +51,28 @@ def test_project_baselines_load():
     cases = load_baselines(ROOT / "tests" / "regression" / "baselines.yaml")
     assert len(cases) == 3 and all(c.expected_s is not None for c in cases)
     assert {c.model for c in cases} == {"dt", "aba"}  # CI watches both models
+
+
+def test_missing_value_hints_update_and_update_keeps_comments(tmp_path):
+    path = tmp_path / "b.yaml"
+    path.write_text(
+        "# my baselines: keep this line\n"
+        "cases:\n"
+        f"  - name: short-40   # the demo, coarse\n"
+        f"    config: {ROOT / 'configs' / 'demo.yaml'}\n"
+        "    overrides: [mesh.nodes=40, mesh.spacing_m=null]\n"
+        "    tolerance_s: 1.0e-3  # one millisecond\n")
+    result = runner.invoke(app, ["regress", str(path)])
+    assert result.exit_code == 1, result.output
+    assert "no expected value for short-40" in result.output and "--update" in result.output
+    result = runner.invoke(app, ["regress", str(path), "--update"])
+    assert result.exit_code == 0, result.output
+    text = path.read_text()
+    assert "# my baselines: keep this line" in text and "# the demo, coarse" in text and "# one millisecond" in text
+    expected = yaml.safe_load(text)["cases"][0]["expected_s"]
+    assert 5.0 < expected < 15.0
+    path.write_text(text.replace(f"expected_s: {expected}", "expected_s: 1.0  # stale"))
+    result = runner.invoke(app, ["regress", str(path), "--update"])
+    assert result.exit_code == 0, result.output
+    text = path.read_text()
+    assert yaml.safe_load(text)["cases"][0]["expected_s"] == expected and "# stale" in text

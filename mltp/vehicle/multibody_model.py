@@ -131,8 +131,13 @@ class MultibodyVehicle:
     def wrenches(self, x, T, delta, road, sp, l0, v_air, tyre: TyreContact):
         """(tau, W_be, W_he, W_we callable, contacts list filled when W_we is evaluated); road: what
         the tyres touch (`RoadPatch` or `RoadPlane`); v_air: the car's CoM velocity through the air
-        (at rest) in {B}."""
-        drive, brake, t_drive = self.wheel_torques(T, sp)
+        (at rest) in {B}; T None: no drive or brake torque at all (not even the smoothed split's
+        residue at T = 0)."""
+        if T is None:
+            drive = brake = [0.0] * 4
+            t_drive = 0.0
+        else:
+            drive, brake, t_drive = self.wheel_torques(T, sp)
         tau = self.spring_forces(x, delta, l0)
         W_drag, W_down = self.aero_wrenches(sp, v_air)
         contacts: list[ContactForces] = []
@@ -151,26 +156,28 @@ class MultibodyVehicle:
         W_he = ca.horzcat(*[-E_Y * brake[k] for k in range(4)])
         return tau, W_be, W_he, W_we, contacts, t_drive
 
-    def xdot(self, x, u, road, sp, l0, v_air, tyre: TyreContact):
-        """(x_dot, contacts, t_drive): the ABA with the wrenches above (deltadot = deltaddot = 0)."""
+    def xdot(self, x, u, road, sp, l0, v_air, tyre: TyreContact, torques: bool = True):
+        """(x_dot, contacts, t_drive): the ABA with the wrenches above (deltadot = deltaddot = 0);
+        without `torques`, u's torque command is ignored."""
         tau, W_be, W_he, W_we, contacts, t_drive = self.wrenches(
-            x, u[0], u[1], road, sp, l0, v_air, tyre)
+            x, u[0] if torques else None, u[1], road, sp, l0, v_air, tyre)
         x_dot = aba(self.tree, x, u[1], 0.0, 0.0, tau, W_be, W_he, W_we)
         return x_dot, contacts, t_drive
 
     def frictionless(self) -> TyreContact:
         return dataclasses.replace(self.tyre, mf=None)
 
-    def accelerations_function(self, friction: bool) -> ca.Function:
+    def accelerations_function(self, friction: bool, torques: bool = True) -> ca.Function:
         """SX Function (x, u, road_origin, road_normal, p, l0, v_aero) -> (x_dot, Fz (4), R_l (4):
         the tyres' loaded radii), for static solves: the air flows as if the car moved at v_aero
-        along x_g (its velocity through the air R_gb^T (v_aero, 0, 0), whatever the state's twist)."""
+        along x_g (its velocity through the air R_gb^T (v_aero, 0, 0), whatever the state's twist);
+        without `torques`, no drive or brake torque acts."""
         x, u = ca.SX.sym("x", N_STATES), ca.SX.sym("u", 2)
         o, n = ca.SX.sym("o", 3), ca.SX.sym("n", 3)
         p, l0, v_aero = ca.SX.sym("p", len(PARAMETER_FIELDS)), ca.SX.sym("l0", 4), ca.SX.sym("v_aero")
         tyre = self.tyre if friction else self.frictionless()
         v_air = rot_zyx(x[3:6]).T @ ca.vertcat(v_aero, 0.0, 0.0)
-        x_dot, contacts, _ = self.xdot(x, u, RoadPlane(o, n), setup_parameters(p), l0, v_air, tyre)
+        x_dot, contacts, _ = self.xdot(x, u, RoadPlane(o, n), setup_parameters(p), l0, v_air, tyre, torques)
         return ca.Function("accelerations", [x, u, o, n, p, l0, v_aero],
                            [x_dot, ca.vertcat(*[c.fz for c in contacts]),
                             ca.vertcat(*[c.loaded_radius for c in contacts])],
@@ -182,9 +189,10 @@ class MultibodyVehicle:
 
         Newton on (height, pitch, roll, l0) for zero vz_dot, wx_dot, wy_dot, zddot at rest with
         frictionless tyres (the other accelerations vanish by symmetry of the loads: all forces
-        are vertical).
+        are vertical). No wheel torque acts, so that the design (and the code generated from it)
+        is the same for every brake balance.
         """
-        F = self.accelerations_function(friction=False)
+        F = self.accelerations_function(friction=False, torques=False)
         p0 = self.setup_values()
         unknown = ca.SX.sym("y", 7)
         x = ca.vertcat(0.0, 0.0, unknown[0], 0.0, unknown[1], unknown[2], ca.SX.zeros(18))
