@@ -353,6 +353,34 @@ def check_energy(
     raise typer.Exit(0 if ok else 1)
 
 
+@app.command("export")
+def export(
+    result: Path = typer.Argument(..., help="result HDF5"),
+    output: Path = typer.Option(..., "--out", help="CSV file to write"),
+    model: str = typer.Option("", "--model", help="dt or aba (default: aba when the file has it, else dt)"),
+) -> None:
+    """Every node channel of one model as CSV: one row per node, distance first, units in the header."""
+    import h5py
+
+    from mltp.results.export import channel_table, write_csv
+
+    _existing([result])
+    if output.resolve() == result.resolve() or output.is_dir():
+        _fail_input(InputError([Problem(source=str(output), key="--out",
+                                        expected="a CSV file path that is neither the result nor a folder")]))
+    if not output.parent.is_dir():
+        _fail_input(InputError([Problem(source=str(output), key="--out", expected="a path in an existing folder")]))
+    try:
+        if not model:
+            with h5py.File(result, "r") as f:
+                model = "aba" if "aba" in f else "dt"
+        header, rows = channel_table(result, model)
+    except (KeyError, OSError, ValueError) as e:
+        _fail_input(InputError([Problem(source=str(result), key=f"/{model}", expected=str(e).strip("'\""))]))
+    write_csv(output, header, rows)
+    out.print(f"{output}: {rows.shape[0]} nodes, {rows.shape[1]} channels of /{model}", markup=False)
+
+
 @track_app.command("show")
 def track_show(
     track: Path = typer.Argument(..., help="track YAML"),

@@ -225,12 +225,15 @@ def node_channels(model: VehicleModel, stage: StageOutput, p: np.ndarray) -> dic
     outs = model.outputs.map(N + 1)(traj.x.T, traj.zn.T, u_node.T, roads, np.tile(p[:, None], (1, N + 1)))
     speed, vx, vy, yaw_rate, fz, extra = (np.array(o) for o in outs)
     fmat = np.column_stack([frames.s, frames.origin, frames.rotation.transpose(0, 2, 1).reshape(-1, 9)]).T
-    _, n = model.track_position.map(N + 1)(traj.x.T, fmat)
+    ds, n = (np.array(v).ravel() for v in model.track_position.map(N + 1)(traj.x.T, fmat))
+    # the racing line: the road point under the CoM, o_k + ds x_s + n y_s of each node's frame
+    line = frames.origin + ds[:, None] * frames.rotation[:, :, 0] + n[:, None] * frames.rotation[:, :, 1]
     t = np.concatenate([[0.0], np.cumsum(traj.h)])
     ch = {
         "t": Channel(t, "s"),
         "s": Channel(frames.s.copy(), "m"),
-        "n": Channel(np.array(n).ravel(), "m"),
+        "n": Channel(n, "m"),
+        "line": Channel(line, "m", ("x", "y", "z")),
         "speed": Channel(speed.ravel(), "m/s"),
         "vx": Channel(vx.ravel(), "m/s"),
         "vy": Channel(vy.ravel(), "m/s"),
