@@ -14,6 +14,7 @@ from typing import Optional
 import typer
 from rich.console import Console
 from rich.live import Live
+from rich.markup import escape
 from rich.table import Table
 
 from mltp import interrupt
@@ -68,14 +69,21 @@ class _IpoptProgress:
             self.live = None
 
 
-def _summary_table(rows: list[dict], title: str | None = None) -> Table:
+def _summary_table(rows: list[dict], title: str | None = None, varied: list[str] = ()) -> Table:
+    """The results table; with `varied`, the file name and one column per varied setting after the time."""
     table = Table(title=title)
-    for col in ("model", "status", "time (s)", "nodes", "vars", "cons", "iter", "wall (s)"):
-        table.add_column(col, justify="right" if col not in ("model", "status") else "left", no_wrap=True)
+    columns = (["file"] if varied else []) + ["model", "status", "time (s)", *varied,
+                                              "nodes", "vars", "cons", "iter", "wall (s)"]
+    for col in columns:
+        table.add_column(escape(col), justify="left" if col in ("file", "model", "status") else "right",
+                         overflow="fold", min_width=len(col) if col in varied else None)
     for r in rows:
         style = "green" if r["status"] == "converged" else "red"
-        table.add_row(r["model"], f"[{style}]{r['status']}[/]", f"{r['lap_time_s']:.3f}", str(r["nodes"]),
-                      str(r["variables"]), str(r["constraints"]), str(r["iterations"]), f"{r['wall_s']:.1f}")
+        cells = [escape(Path(r["file"]).name)] if varied else []
+        cells += [r["model"], f"[{style}]{escape(r['status'])}[/]", f"{r['lap_time_s']:.3f}",
+                  *[escape(_cell(r[k])) for k in varied],
+                  str(r["nodes"]), str(r["variables"]), str(r["constraints"]), str(r["iterations"]), f"{r['wall_s']:.1f}"]
+        table.add_row(*cells)
     return table
 
 
@@ -204,19 +212,25 @@ def schema(kind: str = typer.Argument("run", help="run, car or track"),
 def summary(files: list[Path] = typer.Argument(..., help="result files"),
             csv_file: Optional[Path] = typer.Option(None, "--csv", help="also write the table as CSV"),
             markdown: bool = typer.Option(False, "--markdown", help="print a Markdown table")) -> None:
-    """Table of results: model, status, lap time, nodes, variables, iterations, wall time."""
+    """Table of results: file, model, status, lap time, nodes, variables, iterations, wall time, and
+    the settings that differ between the files (what a sweep or a comparison varied)."""
     from mltp.results.h5io import read_summary
+    from mltp.results.settings_diff import file_settings, varied_settings
 
-    rows = []
+    rows, settings = [], {}
     for f in files:
         if not f.is_file():
             _fail_input(InputError([Problem(source=str(f), key="", expected="an existing result file")]))
         try:
             rows += read_summary(f)
-        except (OSError, KeyError) as e:
+            settings[str(f)] = file_settings(f)
+        except (OSError, KeyError, ValueError) as e:
             _fail_input(InputError([Problem(source=str(f), key="", expected=f"an mltp result file ({e})")]))
+    varied = [k for k in varied_settings(list(settings.values())) if k != "model"]
+    for r in rows:
+        r.update({k: settings[r["file"]].get(k, "") for k in varied})
     keys = ["file", "track", "model", "status", "lap_time_s", "nodes", "variables", "constraints",
-            "iterations", "wall_s"]
+            "iterations", "wall_s", *varied]
     if csv_file is not None:
         with open(csv_file, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=keys)
@@ -228,7 +242,12 @@ def summary(files: list[Path] = typer.Argument(..., help="result files"),
                   for r in rows]
         sys.stdout.write("\n".join(lines) + "\n")
     else:
-        out.print(_summary_table(rows))
+        out.print(_summary_table(rows, varied=varied))
+
+
+def _cell(value) -> str:
+    """A table cell: numbers in %g, anything else as text."""
+    return f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else str(value)
 
 
 def _existing(paths: list[Path]) -> None:
@@ -473,17 +492,22 @@ def sweep(
             bar.stop()
             err.print(f"[red]interrupted: finished points are kept in {out_dir}; rerun to resume[/]")
             raise typer.Exit(130)
-    keys = [a.key for a in axes]
-    table = Table(title=f"sweep {out_dir}: {result.solved} solved, {result.skipped} already done")
+    keys = result.parameters
+    table = Table(title=f"sweep {out_dir}: {result.solved} solved, {result.skipped} already done, "
+                        f"{len(result.rows)} results in the folder")
     for col in (*keys, "status", "sector time [s]", "iterations", "wall [s]", *result.sensitivities):
-        table.add_column(col if col not in result.sensitivities else f"d/d {col}", justify="right")
+        table.add_column(escape(col if col not in result.sensitivities else f"d/d {col}"), justify="right")
     for i, r in enumerate(result.rows):
         style = "green" if r["status"] == "converged" else "red"
-        cells = [f"{r[k]:g}" for k in keys] + [f"[{style}]{r['status']}[/]", f"{r['lap_time_s']:.4f}",
-                                                str(r["iterations"]), f"{r['wall_s']:.2f}" if r["wall_s"] != "" else ""]
+        cells = [escape(_cell(r[k])) for k in keys] + [f"[{style}]{escape(r['status'])}[/]",
+                                                         f"{r['lap_time_s']:.4f}", str(r["iterations"]),
+                                                         f"{r['wall_s']:.2f}" if r["wall_s"] != "" else ""]
         cells += [f"{v[i]:+.4g}" for v in result.sensitivities.values()]
-        table.add_row(*cells)
+        table.add_row(*cells, style="bold" if i == result.best else None)
     out.print(table)
+    if result.best is not None:
+        r = result.rows[result.best]
+        out.print(f"best: {', '.join(f'{k} = {_cell(r[k])}' for k in keys)}: {r['lap_time_s']:.4f} s", markup=False)
     for path in result.figures:
         out.print(str(path))
     raise typer.Exit(0 if result.converged else 1)

@@ -40,6 +40,7 @@ from mltp.config.errors import OVERRIDE_SOURCE
 from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
 from mltp.results.h5io import read_summary, read_trajectory, write_result
 from mltp.results.plots import SWEEP_SUMMARY_KEYS
+from mltp.results.settings_diff import file_settings
 from mltp.results.result import SolveResult
 from mltp.vehicle.params import SETUP_PARAMETERS
 
@@ -378,15 +379,22 @@ def execute_dask(jobs: Sequence[Job], model: str, address: str, workers: int | N
 # -------------------------------------------------------------------------------------- collect
 @dataclass
 class SweepResult:
-    rows: list[dict]  # one per point, plan order: the summary columns plus one per parameter
+    rows: list[dict]  # one per result in the folder, by parameter values: the summary columns, one per parameter
     sensitivities: dict[str, list[float]] = field(default_factory=dict)
     solved: int = 0
     skipped: int = 0
     figures: list[Path] = field(default_factory=list)
+    parameters: list[str] = field(default_factory=list)  # this sweep's keys, then an earlier one's
 
     @property
     def converged(self) -> bool:
         return all(r["status"] == "converged" for r in self.rows)
+
+    @property
+    def best(self) -> int | None:
+        """Index of the fastest converged row (None when none converged)."""
+        times = [(r["lap_time_s"], i) for i, r in enumerate(self.rows) if r["status"] == "converged"]
+        return min(times)[1] if times else None
 
 
 def _row(job: Job, axes: Sequence[Axis], model: str, status: str | None) -> tuple[dict, dict]:
@@ -437,14 +445,64 @@ def write_summary(out_dir: Path, rows: list[dict], sensitivities: dict[str, list
 
 def collect(jobs: Sequence[Job], axes: Sequence[Axis], model: str, statuses: dict[int, str]) -> SweepResult:
     """Rows in plan order: from the point files; `statuses` for points that have no file (errors)."""
-    rows, sens_rows = [], []
-    for job in jobs:
-        row, sens = _row(job, axes, model, statuses.get(job.point.position))
-        rows.append(row)
-        sens_rows.append(sens)
-    keys = sorted({k for s in sens_rows for k in s})
-    sensitivities = {k: [s.get(k, float("nan")) for s in sens_rows] for k in keys}
-    return SweepResult(rows, sensitivities)
+    pairs = [_row(job, axes, model, statuses.get(job.point.position)) for job in jobs]
+    return _result(pairs)
+
+
+def _result(pairs: list[tuple[dict, dict]]) -> SweepResult:
+    keys = sorted({k for _, s in pairs for k in s})
+    sensitivities = {k: [s.get(k, float("nan")) for _, s in pairs] for k in keys}
+    return SweepResult([r for r, _ in pairs], sensitivities)
+
+
+def previous_parameters(out_dir: Path) -> list[str]:
+    """The parameters of the summary already in `out_dir` (an earlier sweep into the same folder)."""
+    try:
+        with h5py.File(out_dir / "summary.h5", "r") as f:
+            return [_text(k) for k in f.attrs["parameters"]]
+    except (OSError, KeyError):
+        return []
+
+
+def folder_rows(out_dir: Path, model: str, keys: Sequence[str], skip: set[Path]) -> list[tuple[dict, dict]]:
+    """(row, sensitivities) of every other result file in `out_dir` with a `model` solution (an
+    earlier sweep's points): the parameter values read from each file's stored config."""
+    pairs = []
+    for path in sorted(out_dir.glob("*.h5")):
+        if path.name == "summary.h5" or path.name.startswith(".") or path.resolve() in skip:
+            continue
+        try:
+            rows = [r for r in read_summary(path) if r["model"] == model]
+            settings = file_settings(path)
+            with h5py.File(path, "r") as f:
+                group = f[model] if model in f else None
+                sens = dict(group["sensitivities"].attrs) if group is not None and "sensitivities" in group else {}
+        except (OSError, KeyError, ValueError):
+            continue  # not an mltp result: it has no place in the summary
+        if rows:
+            params = {k: settings.get(k, "") for k in keys}
+            pairs.append(({**rows[0], **params}, {k: float(v) for k, v in sens.items()}))
+    return pairs
+
+
+def _with_parameters(pairs: list[tuple[dict, dict]], jobs: Sequence[Job], keys: Sequence[str]) -> None:
+    """Fill in the plan rows' values of the parameters only an earlier sweep varied."""
+    for (row, _), job in zip(pairs, jobs):
+        missing = [k for k in keys if k not in row]
+        if missing:
+            settings = file_settings(job.path) if job.path.is_file() else {}
+            row.update({k: settings.get(k, "") for k in missing})
+
+
+def _order(row: dict, keys: Sequence[str]) -> tuple:
+    """Sort key: the parameter values, numbers before anything else."""
+    out = []
+    for k in keys:
+        try:
+            out.append((0, float(row[k]), ""))
+        except (TypeError, ValueError):
+            out.append((1, 0.0, str(row[k])))
+    return tuple(out)
 
 
 # ------------------------------------------------------------------------------------------ run
@@ -458,7 +516,7 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
 
     `workers`: local processes (default 1: this process), or with `scheduler` (a Dask address) the
     number of chains (default: one per Dask worker)."""
-    from mltp.results.plots import plot_sweep
+    from mltp.results.plots import plot_sweep, sweep_parameters
 
     if model not in ("dt", "aba"):
         raise InputError([Problem("--model", "", "dt or aba", value=model)])
@@ -486,12 +544,18 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
             execute_dask(pending, model, scheduler, workers, emit)
         else:
             execute_local(pending, model, workers or 1, emit)
-    result = collect(jobs, axes, model, no_file)
-    result.solved, result.skipped = len(pending), len(jobs) - len(pending)
     keys = [a.key for a in axes]
+    keys += [k for k in previous_parameters(out_dir) if k not in keys]
+    pairs = [_row(job, axes, model, no_file.get(job.point.position)) for job in jobs]
+    _with_parameters(pairs, jobs, keys)
+    pairs += folder_rows(out_dir, model, keys, {j.path.resolve() for j in jobs})
+    pairs.sort(key=lambda pair: _order(pair[0], keys))
+    result = _result(pairs)
+    result.solved, result.skipped, result.parameters = len(pending), len(jobs) - len(pending), keys
     write_summary(out_dir, result.rows, result.sensitivities, keys)
-    if plot and any(r["status"] == "converged" for r in result.rows):
-        result.figures = plot_sweep(result.rows, keys, out_dir)
+    plotted = sweep_parameters(keys, result.rows)
+    if plot and plotted and any(r["status"] == "converged" for r in result.rows):
+        result.figures = plot_sweep(result.rows, plotted, out_dir)
     return result
 
 

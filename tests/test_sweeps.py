@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import csv
+import shutil
 from pathlib import Path
 
 import h5py
@@ -142,6 +143,28 @@ def test_sweep_rerun_resumes(swept):
     assert result.exit_code == 0, result.output
     assert "0 solved, 3 already done" in result.output
     assert {p: p.stat().st_mtime_ns for p in out.glob("brakes.balance=*.h5")} == stamps
+
+
+def test_a_second_range_extends_the_summary_and_marks_the_best(swept, tmp_path):
+    """A second sweep into the same folder: its summary and plot cover the first's points too, in
+    parameter order, and the fastest converged point is named (and starred in the plot)."""
+    _, first = swept
+    for path in first.glob("*.h5"):
+        if path.name != "summary.h5":
+            shutil.copy(path, tmp_path / path.name)
+    shutil.copy(first / "summary.h5", tmp_path / "summary.h5")
+    result = runner.invoke(app, ["sweep", str(DEMO), "--set", "car.brakes.balance=0.5,0.7", "--nodes", "40",
+                                 "-o", str(tmp_path)])
+    assert result.exit_code == 0, result.output
+    text = " ".join(result.output.split())  # the table title wraps at the console width
+    assert "2 solved, 0 already done, 5 results in the folder" in text
+    with open(tmp_path / "summary.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [float(r["car.brakes.balance"]) for r in rows] == [0.5, 0.55, 0.6, 0.65, 0.7]
+    fastest = min(rows, key=lambda r: float(r["lap_time_s"]))
+    assert f"best: car.brakes.balance = {float(fastest['car.brakes.balance']):g}: " in text
+    summary = runner.invoke(app, ["summary", *[r["file"] for r in rows]])
+    assert summary.exit_code == 0 and "car.brakes.balance" in summary.output
 
 
 def test_sweep_bad_key_is_input_error(tmp_path):

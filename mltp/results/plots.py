@@ -422,6 +422,12 @@ def sweep_parameters(columns: list[str], rows: list[dict]) -> list[str]:
             if c not in SWEEP_SUMMARY_KEYS and rows and all(np.isfinite(_number(r.get(c))) for r in rows)]
 
 
+def _best_row(rows: list[dict]) -> dict | None:
+    """The fastest converged row, None when none converged."""
+    done = [r for r in rows if _converged(r) and np.isfinite(_number(r["lap_time_s"]))]
+    return min(done, key=lambda r: _number(r["lap_time_s"])) if done else None
+
+
 def _sweep_line(rows: list[dict], param: str, others: list[str], track: str) -> Figure:
     """Sector time against `param`, one line per combination of the `others`; failed runs as red crosses."""
     def key(row: dict) -> tuple[float, ...]:
@@ -443,6 +449,11 @@ def _sweep_line(rows: list[dict], param: str, others: list[str], track: str) -> 
                 ax.plot(x[~ok], y[~ok], linestyle="none", marker="x", markersize=9, markeredgewidth=2,
                         color="tab:red", label=failed_label)
                 failed_label = None
+        best = _best_row(rows)
+        if best is not None:
+            ax.plot([float(best[param])], [best["lap_time_s"]], linestyle="none", marker="*", markersize=16,
+                    color="gold", markeredgecolor="black", zorder=5,
+                    label=f"best: {best['lap_time_s']:.3f} s at {param} = {float(best[param]):g}")
         ax.set_xlabel(param)
         ax.set_ylabel("sector time [s]")
         ax.legend(loc="best")
@@ -478,6 +489,12 @@ def _sweep_heatmap(rows: list[dict], params: list[str], track: str) -> Figure:
                 text = "not\nconv." if failed[i, j] else f"{grid[i, j]:.3f}"
                 color = "white" if not failed[i, j] and grid[i, j] > mid else "black"  # dark = slow in viridis_r
                 ax.text(j, i, text, ha="center", va="center", fontsize=10, color=color)
+        best = _best_row(rows)
+        if best is not None:
+            j, i = xs.index(float(best[px])), ys.index(float(best[py]))
+            ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1.0, 1.0, fill=False, edgecolor="gold", linewidth=3,
+                                   label=f"best: {best['lap_time_s']:.3f} s"))
+            ax.legend(loc="upper right")
         ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
         ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
         ax.set_xlabel(px)
