@@ -332,43 +332,57 @@ ENERGY_BALANCE_LIMIT, ROAD_WORK_LIMIT = 1e-3, 1e-4
 
 @check_app.command("energy")
 def check_energy(
-    result: Path = typer.Argument(..., help="result HDF5 with a multibody (/aba) solution"),
+    result: Path = typer.Argument(..., help="result HDF5"),
+    model: str = typer.Option("", "--model", help="aba or dt (default: aba when the file has it, else dt)"),
     as_json: bool = typer.Option(False, "--json", help="print the audit as JSON"),
 ) -> None:
     """Energy audit: energies at the start and the end against the work of every force.
 
     Exit 1 when the balance misses by more than 1e-3 of the drive work, the road does more than
-    1e-4 of it, or a tyre's friction power is positive."""
+    1e-4 of it (multibody), or a tyre's friction power is positive."""
+    import h5py
+
     from mltp.energy_audit import audit_file
 
     _existing([result])
     try:
-        audit = audit_file(result)
+        if not model:
+            with h5py.File(result, "r") as f:
+                model = "aba" if "aba" in f else "dt"
+        audit = audit_file(result, model)
     except (InputError, ValueError, KeyError, OSError) as e:
         _fail_input(e)
+    road = audit.work.get("road", 0.0)
     ok = (abs(audit.relative(audit.residual)) <= ENERGY_BALANCE_LIMIT
-          and abs(audit.relative(audit.work["road"])) <= ROAD_WORK_LIMIT
+          and abs(audit.relative(road)) <= ROAD_WORK_LIMIT
           and audit.max_friction_power <= 0.0)
     if as_json:
-        out.print_json(json.dumps({"energy_start_J": audit.energy_start, "energy_end_J": audit.energy_end,
-                                   "work_J": audit.work, "road_work_at_nodes_J": audit.road_work_at_nodes,
+        out.print_json(json.dumps({"model": audit.model, "energy_start_J": audit.energy_start,
+                                   "energy_end_J": audit.energy_end, "work_J": audit.work,
+                                   "road_work_at_nodes_J": audit.road_work_at_nodes,
                                    "residual_J": audit.residual, "residual_share": audit.relative(audit.residual),
-                                   "road_share": audit.relative(audit.work["road"]),
+                                   "road_share": audit.relative(road), "potential_gap_J": audit.potential_gap,
                                    "max_friction_power_W": audit.max_friction_power, "ok": ok}))
     else:
-        table = Table(title=f"{result}: energy audit (multibody)")
+        name = {"aba": "multibody", "dt": "double-track"}[audit.model]
+        table = Table(title=f"{result}: energy audit ({name})")
         for col in ("term", "J", "of drive work"):
             table.add_column(col, justify="left" if col == "term" else "right")
-        for name in audit.energy_start:
-            change = audit.energy_end[name] - audit.energy_start[name]
-            table.add_row(f"change of {name} energy", f"{change:,.1f}", f"{audit.relative(change):+.3e}")
-        for name, value in audit.work.items():
-            table.add_row(f"work: {name}", f"{value:,.1f}", f"{audit.relative(value):+.3e}")
+        for key in audit.energy_start:
+            change = audit.energy_end[key] - audit.energy_start[key]
+            table.add_row(f"change of {key} energy", f"{change:,.1f}", f"{audit.relative(change):+.3e}")
+        for key, value in audit.work.items():
+            table.add_row(f"work: {key}", f"{value:,.1f}", f"{audit.relative(value):+.3e}")
         table.add_row("residual (change - work)", f"{audit.residual:,.2f}", f"{audit.relative(audit.residual):+.3e}")
         out.print(table)
+        if audit.potential_gap is not None:
+            out.print(f"gravity's work + m g (climb of the CoM over the ribbon): {audit.potential_gap:,.1f} J "
+                      f"({audit.relative(audit.potential_gap):+.2e} of the drive work; the lift by the banking "
+                      "that the planar model does not see)")
         out.print(f"largest tyre friction power: {audit.max_friction_power:.3g} W (must be <= 0)")
-        out.print(f"balance limit {ENERGY_BALANCE_LIMIT:g}, road limit {ROAD_WORK_LIMIT:g} of the drive work: "
-                  + ("[green]pass[/]" if ok else "[red]FAIL[/]"))
+        limits = f"balance limit {ENERGY_BALANCE_LIMIT:g}" + (
+            f", road limit {ROAD_WORK_LIMIT:g}" if "road" in audit.work else "")
+        out.print(f"{limits} of the drive work: " + ("[green]pass[/]" if ok else "[red]FAIL[/]"))
     raise typer.Exit(0 if ok else 1)
 
 

@@ -1,5 +1,6 @@
-"""Energy audit of a solved multibody lap: the energy at the start and the end against the work of
-every force, interval by interval (`mltp.vehicle.multibody_energy` gives the terms).
+"""Energy audit of a solved lap: the energy at the start and the end against the work of every force,
+interval by interval (`mltp.vehicle.multibody_energy` and `mltp.vehicle.double_track_energy` give
+the terms).
 
 Over interval k (duration h_k, control u_k, road data r(tau)) the change of the energy
 E(x_{k+1}, u_k, r(1)) - E(x_k, u_k, r(0)) is the integral of the forces' power, here by the
@@ -10,6 +11,10 @@ E(x_k, u_{k-1}) on the road of the interval before. The road's work is its power
 sm(k_t d) (d_dot_true - d_dot) integrated over the intervals, d_dot_true from the deflections'
 derivatives along the collocation polynomial and the road data's rate, plus the jump of the tyre
 energy where the road data jump at a node (the paper's interval frames). Zero on a fixed road.
+
+The double-track's energy depends on its states alone and no road or steering does work on it; its
+audit adds what its planar kinematics miss of the climb (`potential_gap`, see
+`mltp.vehicle.double_track_energy`).
 """
 from __future__ import annotations
 
@@ -24,8 +29,11 @@ import numpy as np
 from mltp.ocp.collocation import Collocation
 from mltp.ocp.transcription import Trajectory, collocation_roads
 from mltp.track.frames import TrackFrames
+from mltp.vehicle import double_track_energy
+from mltp.vehicle.model import VehicleModel
 from mltp.vehicle.multibody_energy import ENERGIES, POWERS, deflection_rates, energy_function
 from mltp.vehicle.multibody_model import MultibodyVehicle
+from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
 
 #: the road data's rate by central differences over this share of an interval
 RATE_STEP = 1e-4
@@ -39,6 +47,9 @@ class EnergyAudit:
     work: dict[str, float]  # [J] by `WORKS`
     road_work_at_nodes: float  # [J] the part of the road's work in jumps of its data at the nodes
     max_friction_power: float  # [W] the largest friction power of any tyre at any collocation point
+    model: str = "aba"
+    #: [J] double-track: the gravity's work plus the change of m g z of the CoM over the ribbon (None: aba)
+    potential_gap: float | None = None
 
     @property
     def energy_change(self) -> float:
@@ -104,19 +115,51 @@ def audit_trajectory(mv: MultibodyVehicle, l0: np.ndarray, frames: TrackFrames, 
     )
 
 
+def audit_double_track(car: CarParams, model: VehicleModel, frames: TrackFrames, col: Collocation,
+                       traj: Trajectory, p: np.ndarray, road_mode: str) -> EnergyAudit:
+    """The audit of a double-track trajectory on `frames` solved with road data `road_mode`."""
+    energy = double_track_energy.energy_function(car, model)
+    N, d = frames.n_intervals, col.degree
+    n_pts = N * d
+    x_pts, z_pts = traj.xc.reshape(n_pts, -1).T, traj.zc.reshape(n_pts, -1).T
+    u_pts = np.repeat(traj.u, d, axis=0).T
+    r_pts = collocation_roads(frames, col, road_mode, 0.0)
+    E_pts, P_pts, friction = (np.asarray(o) for o in energy.map(n_pts)(x_pts, z_pts, u_pts, r_pts,
+                                                                        np.tile(p[:, None], (1, n_pts))))
+    weights = (traj.h[:, None] * col.quadrature_weights[None, :]).ravel()
+    work = {name: float(P_pts[i] @ weights) for i, name in enumerate(double_track_energy.POWERS)}
+    ends = [0, N]
+    E_nodes = np.asarray(energy.map(2)(traj.x[ends].T, traj.zn[ends].T, traj.u[[0, -1]].T,
+                                       collocation_roads(frames, col, road_mode, 0.0, taus=[0.0])[:, [0, -1]],
+                                       np.tile(p[:, None], (1, 2)))[0])
+    # the CoM over the ribbon: the road point o + n y_s under it, h_cg along the road normal
+    n = traj.x[ends, 1]
+    height = (frames.origin[ends, 2] + n * frames.rotation[ends, 2, 1]
+              + car.cog_height * frames.rotation[ends, 2, 2])
+    mass = p[PARAMETER_FIELDS.index("mass")]
+    climb = mass * 9.81 * float(height[1] - height[0])
+    return EnergyAudit(
+        energy_start={k: float(E_nodes[i, 0]) for i, k in enumerate(double_track_energy.ENERGIES)},
+        energy_end={k: float(E_nodes[i, 1]) for i, k in enumerate(double_track_energy.ENERGIES)},
+        work=work, road_work_at_nodes=0.0, max_friction_power=float(friction.max()), model="dt",
+        potential_gap=work["gravity"] + climb,
+    )
+
+
 def audit_file(path: str | Path, model: str = "aba") -> EnergyAudit:
-    """The audit of the /`model` solution in a result file, its car, track and mesh rebuilt from
-    the file's resolved config."""
+    """The audit of the /`model` solution ("aba" or "dt") in a result file, its car, track and
+    mesh rebuilt from the file's resolved config."""
     from mltp.config import load_run
     from mltp.config.build import build_suspension
     from mltp.pipeline import setup_vector
     from mltp.results.h5io import read_trajectory
+    from mltp.vehicle import double_track
 
-    if model != "aba":
-        raise ValueError(f"the energy audit covers the multibody model ('aba'), not {model!r}")
+    if model not in ("aba", "dt"):
+        raise ValueError(f"the energy audit covers the models 'aba' and 'dt', not {model!r}")
     with h5py.File(path, "r") as f:
         if model not in f:
-            raise ValueError(f"{path}: no /{model} group (solved with --model aba?)")
+            raise ValueError(f"{path}: no /{model} group" + (" (solved with --model aba?)" if model == "aba" else ""))
         text = f.attrs["config_yaml"]
         text = text.decode() if isinstance(text, bytes) else str(text)
         s_nodes = np.asarray(f[model]["s"])
@@ -126,6 +169,9 @@ def audit_file(path: str | Path, model: str = "aba") -> EnergyAudit:
         run = load_run(config)
     frames = run.ribbon.frames(s_nodes)
     traj, _, col = read_trajectory(path, model)
+    p = setup_vector(run.car)
+    if model == "dt":
+        return audit_double_track(run.car, double_track.build(run.car), frames, col, traj, p, run.settings.mesh.road)
     mv = MultibodyVehicle.from_setup(run.car, build_suspension(run.car_file))
     l0, _ = mv.design_preload()
-    return audit_trajectory(mv, l0, frames, col, traj, setup_vector(run.car), run.settings.mesh.road)
+    return audit_trajectory(mv, l0, frames, col, traj, p, run.settings.mesh.road)

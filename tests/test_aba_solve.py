@@ -119,8 +119,9 @@ def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
 def _local_defects(path, N: int) -> np.ndarray:
     """Each interval re-integrated from its collocation node with the optimal control (constant) and the
     road data of the transcription at the interval's time (`collocation_roads`), scipy's Radau at rtol 1e-9:
-    (end state - next node) / state scale, intervals 1..N-1 (interval 0 holds the pinned start's
-    wheel spin-up layer, see test_transcription)."""
+    (end state - next node) / state scale, of the intervals that start beyond the first 1/40 of the
+    sector (uniform mesh): that stretch holds the pinned start's wheel spin-up layer (see
+    test_transcription), and every N then compares the same road."""
     run = _run(N)
     frames = mesh_frames(run)
     traj, s, _ = read_trajectory(path, "aba")
@@ -132,7 +133,8 @@ def _local_defects(path, N: int) -> np.ndarray:
     jac = ca.Function("J", [x, u, r], [ca.jacobian(xdot, x)])
     col = collocation("radau", 3)
     defects = []
-    for k in range(1, N):
+    first = int(np.searchsorted(frames.s, frames.length / 40.0 - 1e-9))
+    for k in range(first, N):
         h, uk = traj.h[k], traj.u[k]
 
         def rd(t, k=k, h=h):
@@ -174,9 +176,10 @@ def test_projected_start_reaches_the_same_optimum(tmp_path):
 def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
     """Halving h must shrink the local defects: Radau IIA (3 stages) has order 5 at the nodes for smooth
     ODEs, but h (~0.1 s at N = 40) is longer than the wheel-hop and wheel-spin time constants (7 ms,
-    1-3 ms), so the stiff states converge at the stage order or less. Measured from N = 40 to 80: rms
-    of all states 6.5x; the chassis' planar pose (x, y, yaw) 65x, 40x, 25x. Required: rms >= 4x, planar
-    pose >= 16x (order 4), and the planar position within 0.3 m of the ODE at N = 80."""
+    1-3 ms), so the stiff states converge at the stage order or less. Measured from N = 40 to 80 (the
+    ribbon-surface contact): rms of all states 6.9x; the chassis' planar pose (x, y, yaw) 62x, 34x,
+    35x. Required: rms >= 4x, planar pose >= 16x (order 4), and the planar position within 0.3 m of
+    the ODE at N = 80."""
     e40, e80 = (_local_defects(aba_results[N], N) for N in (40, 80))
     rms40, rms80 = np.sqrt(np.mean(e40**2)), np.sqrt(np.mean(e80**2))
     assert rms40 / rms80 >= 4.0, (rms40, rms80)

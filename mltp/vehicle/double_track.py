@@ -85,6 +85,23 @@ def slip_control_rows(car: CarParams, slip_ratios, fz=None):
     return weight * slip_ratios / tyre.peak_slip_ratio(car.tyre), -np.ones(4), np.ones(4)
 
 
+def wheel_steer(car: CarParams, delta) -> list:
+    """Steer angle of each wheel (FL, FR, RL, RR): the steering-wheel angle over the ratio at the front."""
+    delta_w = delta / car.steering_ratio
+    return [delta_w, delta_w, 0.0, 0.0]
+
+
+def wheel_velocities(car: CarParams, vx, vy, r, delta) -> list[tuple]:
+    """(v_x, v_y) of each wheel's contact point in its own (steered) wheel frame, from the CoM's
+    velocity (vx, vy) and the yaw rate r in {C} (Guiggiani sec. 3.2.7)."""
+    out = []
+    for (x_i, y_i), steer in zip(wheel_positions(car), wheel_steer(car, delta)):
+        vix, viy = vx - r * y_i, vy + r * x_i
+        c, s = ca.cos(steer), ca.sin(steer)
+        out.append((c * vix + s * viy, -s * vix + c * viy))
+    return out
+
+
 def wheel_positions(car: CarParams) -> np.ndarray:
     """(4, 2) contact-point positions (x, y) in {C}, FL, FR, RL, RR."""
     tf, tr = car.track_front / 2, car.track_rear / 2
@@ -121,19 +138,14 @@ def build(car: CarParams) -> VehicleModel:
     fz = vertical_loads(car, sp, X, Y, normal_accel, g_cz, vx)
     fz_tyre = tyre.smooth_positive(fz, scales.load_eps)
     torques, t_drive = wheel_torques(T, sp["brake_balance"], scales.torque_split_eps)
-    delta_w = delta / car.steering_ratio
-    steer = [delta_w, delta_w, 0.0, 0.0]
+    steer = wheel_steer(car, delta)
     camber = [car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear]
     pos = wheel_positions(car)
 
     fx_c, fy_c, fx_w, fy_w, kap, alp = [], [], [], [], [], []
     yaw_moment = 0
-    for i in range(4):
-        vix = vx - r * pos[i, 1]
-        viy = vy + r * pos[i, 0]
+    for i, (vxw, vyw) in enumerate(wheel_velocities(car, vx, vy, r, delta)):
         cd_, sd_ = ca.cos(steer[i]), ca.sin(steer[i])
-        vxw = cd_ * vix + sd_ * viy
-        vyw = -sd_ * vix + cd_ * viy
         k_i, a_i = tyre.slips(vxw, vyw, omega[i], car.wheel_radius)
         fxw, fyw = tyre.magic_formula(car.tyre, fz_tyre[i], k_i, a_i, camber[i])
         fxc = cd_ * fxw - sd_ * fyw

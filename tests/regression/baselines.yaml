@@ -16,5 +16,5 @@ cases:
   config: ../../configs/demo.yaml
   overrides: [mesh.nodes=80, mesh.spacing_m=null]
   model: aba
-  expected_s: 8.816528
+  expected_s: 8.855401
   tolerance_s: 0.001
