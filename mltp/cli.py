@@ -386,6 +386,37 @@ def check_energy(
     raise typer.Exit(0 if ok else 1)
 
 
+@app.command()
+def compare(
+    files: list[Path] = typer.Argument(..., help="result files (the first run is the reference)"),
+    out_dir: Path = typer.Option(Path("compare"), "--out", "-o", help="folder for the figures and compare.csv"),
+) -> None:
+    """Runs on one track against the first: speed, delta-T against distance, racing line, inputs and
+    loads overlaid; a delta table by corner and in total (printed, and written as compare.csv)."""
+    from mltp.results.compare import compare_runs, delta_table, write_comparison
+
+    _existing(files)
+    if out_dir.exists() and not out_dir.is_dir():
+        _fail_input(InputError([Problem(source=str(out_dir), key="--out", expected="a folder (this is a file)")]))
+    try:
+        comparison = compare_runs(files)
+    except (KeyError, OSError, ValueError) as e:
+        _fail_input(InputError([Problem(source=", ".join(map(str, files)), key="",
+                                        expected=f"result files of runs on one track ({str(e).strip(chr(39))})")]))
+    written = write_comparison(comparison, out_dir)
+    for i, run in enumerate(comparison.runs):
+        out.print(f"#{i + 1}: {run.label}" + (" (reference)" if i == 0 else ""), markup=False)
+    header, rows = delta_table(comparison, short=True)
+    table = Table(title="time by corner, against #1")
+    for col in header:
+        table.add_column(escape(col), justify="left" if col == "segment" else "right")
+    for row in rows:
+        table.add_row(*[escape(c) for c in row], style="bold" if row[0] == "total" else None)
+    out.print(table)
+    for path in written:
+        out.print(str(path), markup=False)
+
+
 @app.command("export")
 def export(
     result: Path = typer.Argument(..., help="result HDF5"),
@@ -395,7 +426,8 @@ def export(
     """Every node channel of one model as CSV: one row per node, distance first, units in the header."""
     import h5py
 
-    from mltp.results.export import channel_table, write_csv
+    from mltp.results.csvfile import write_csv
+    from mltp.results.export import channel_table
 
     _existing([result])
     if output.resolve() == result.resolve() or output.is_dir():

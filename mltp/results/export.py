@@ -8,9 +8,6 @@ cell is `name [unit]`. Controls hold over an interval; the last node repeats the
 """
 from __future__ import annotations
 
-import csv
-import os
-import tempfile
 from pathlib import Path
 
 import h5py
@@ -72,19 +69,3 @@ def channel_table(path: str | Path, model: str) -> tuple[list[str], np.ndarray]:
     unique = [c for c in columns if not (c[0] in seen or seen.add(c[0]))]
     header = [f"{name} [{unit}]" for name, unit, _ in unique]
     return header, np.column_stack([np.asarray(data, float) for _, _, data in unique])
-
-
-def write_csv(out: str | Path, header: list[str], rows: np.ndarray) -> Path:
-    """Write the table to `out` atomically (a temporary file in its folder, then a rename)."""
-    out = Path(out)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(header)
-            writer.writerows([f"{v:.9g}" for v in row] for row in rows)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return out

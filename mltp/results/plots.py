@@ -72,6 +72,8 @@ class Run:
     car: str
     lap_time: float  # [s]
     s: np.ndarray  # (N+1,) [m]
+    t: np.ndarray  # (N+1,) time at the nodes [s]
+    n: np.ndarray  # (N+1,) lateral offset from the centre line, + left [m]
     speed: np.ndarray  # [m/s]
     vx: np.ndarray
     vy: np.ndarray
@@ -155,7 +157,7 @@ def read_runs(files: list[Path], labels: list[str] | None = None) -> tuple[list[
                     parts.append(MODEL_NAMES.get(model, model))
                 runs.append(Run(
                     label=f"{' '.join(parts)}: {lap:.3f} s", model=model, file=path, track=track.name, car=car,
-                    lap_time=lap, s=s, speed=g["speed"][()], vx=g["vx"][()],
+                    lap_time=lap, s=s, t=g["t"][()], n=n, speed=g["speed"][()], vx=g["vx"][()],
                     vy=g["vy"][()], yaw_rate=g["yaw_rate"][()], torque=g["controls/torque"][()],
                     steer=g["controls/steer"][()], fz=g["tyres/Fz"][()], xy=(origin + n[:, None] * y_s)[:, :2],
                     ax=extra["ax"][()] if extra is not None and "ax" in extra else None,
