@@ -63,6 +63,20 @@ def test_solve_aba_writes_both_models_to_the_contract(aba_results):
     assert aba_mean == pytest.approx(dt_mean, rel=0.05)
 
 
+def test_plots_of_the_multibody_channels(aba_results, tmp_path):
+    """`mltp plot` of a multibody result draws its suspension travel, camber and tyre deflection,
+    for the multibody run only (the double-track has no such channels)."""
+    from mltp.results.plots import MULTIBODY_FIGURES, result_figures
+
+    figures = result_figures([aba_results[40]])
+    for name in MULTIBODY_FIGURES:
+        labels = {t.get_text() for ax in figures[name].axes if ax.get_legend() for t in ax.get_legend().get_texts()}
+        assert labels and all("multibody" in text for text in labels), (name, labels)
+    result = invoke("plot", aba_results[40], "-o", tmp_path)
+    assert result.exit_code == 0, result.output
+    assert all((tmp_path / f"{name}.png").is_file() for name in MULTIBODY_FIGURES)
+
+
 @pytest.mark.slow
 def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(tmp_path):
     """The same car on the same sector: the multibody adds suspension and load-transfer dynamics,

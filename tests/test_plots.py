@@ -12,7 +12,7 @@ import pytest
 from matplotlib.image import imread
 
 from mltp.results import plots, trackplots
-from mltp.results.plots import (RESULT_FIGURES, plot_result, plot_sweep, read_runs, result_figures, slowest_window,
+from mltp.results.plots import (MULTIBODY_FIGURES, RESULT_FIGURES, plot_result, plot_sweep, read_runs, result_figures, slowest_window,
                                 sweep_parameters)
 from mltp.results.trackplots import plot_track
 
@@ -49,7 +49,7 @@ def assert_png(path: Path, pixels=PIXELS) -> None:
 
 def test_plot_result_writes_every_figure(solved, tmp_path):
     written = plot_result([solved], tmp_path / "figs")
-    assert [p.name for p in written] == [f"{name}.png" for name in RESULT_FIGURES]
+    assert [p.name for p in written] == [f"{name}.png" for name in RESULT_FIGURES if name not in MULTIBODY_FIGURES]
     for path in written:
         assert path.parent == tmp_path / "figs"
         assert_png(path)
@@ -127,7 +127,7 @@ def test_gg_and_friction_only_when_the_channels_exist(solved, tmp_path):
     with h5py.File(bare, "r+") as f:
         del f["dt/extra"]
     written = plot_result([bare], tmp_path / "figs")
-    assert {p.stem for p in written} == set(RESULT_FIGURES) - {"gg", "friction"}
+    assert {p.stem for p in written} == set(RESULT_FIGURES) - {"gg", "friction", *MULTIBODY_FIGURES}
 
 
 def sweep_rows():
@@ -154,7 +154,9 @@ def test_plot_sweep_lines_and_heat_map(tmp_path):
 def test_sweep_legend_marks_failed_runs_and_groups_by_the_other_parameter():
     figures = plots.sweep_figures(sweep_rows(), ["car.brakes.balance", "car.aero.balance"])
     texts = legend_texts(figures["sweep_car_brakes_balance"])
-    assert texts == {"car.aero.balance = 0.35", "car.aero.balance = 0.45", "not converged"}
+    # the fastest converged point: brake balance 0.6 (9.4 + 0.05^2 s, either aero balance)
+    assert texts == {"car.aero.balance = 0.35", "car.aero.balance = 0.45", "not converged",
+                     "best: 9.402 s at car.brakes.balance = 0.6"}
 
 
 def test_sweep_input_errors(tmp_path):

@@ -44,7 +44,9 @@ MODELS = ("dt", "aba")
 WHEELS = ("FL", "FR", "RL", "RR")
 WHEEL_NAMES = ("front left", "front right", "rear left", "rear right")
 G = 9.81  # [m/s^2]
-RESULT_FIGURES = ("track_map", "track_map_zoom", "velocities", "inputs", "tyre_loads", "gg", "friction")
+MULTIBODY_FIGURES = ("suspension_travel", "camber", "tyre_deflection")  # where a run has the channels
+RESULT_FIGURES = ("track_map", "track_map_zoom", "velocities", "inputs", "tyre_loads", "gg", "friction",
+                  *MULTIBODY_FIGURES)
 SWEEP_SUMMARY_KEYS = ("file", "track", "model", "status", "lap_time_s", "nodes", "variables", "constraints",
                       "iterations", "wall_s")
 
@@ -86,6 +88,9 @@ class Run:
     ay: np.ndarray | None
     fx: np.ndarray | None  # (N+1, 4) [N], None without /extra/Fx_*
     fy: np.ndarray | None
+    travel: np.ndarray | None = None  # (N+1, 4) suspension travels [m] (multibody only)
+    camber: np.ndarray | None = None  # (N+1, 4) camber angles [rad] (multibody only)
+    deflection: np.ndarray | None = None  # (N+1, 4) tyre radial deflections [m] (multibody only)
 
 
 def _text(value) -> str:
@@ -112,6 +117,14 @@ def _wheel_channels(extra: h5py.Group, prefix: str) -> np.ndarray | None:
     if not all(n in extra for n in names):
         return None
     return np.column_stack([extra[n][()] for n in names])
+
+
+def _state_columns(group: h5py.Group, names: list[str]) -> np.ndarray | None:
+    """The named columns of /<model>/states, None when the model has not all of them."""
+    states = [_text(n) for n in group["states"].attrs.get("names", [])]
+    if not all(n in states for n in names):
+        return None
+    return group["states"][:, [states.index(n) for n in names]]
 
 
 def _file_labels(files: list[Path]) -> list[str]:
@@ -163,7 +176,10 @@ def read_runs(files: list[Path], labels: list[str] | None = None) -> tuple[list[
                     ax=extra["ax"][()] if extra is not None and "ax" in extra else None,
                     ay=extra["ay"][()] if extra is not None and "ay" in extra else None,
                     fx=_wheel_channels(extra, "Fx") if extra is not None else None,
-                    fy=_wheel_channels(extra, "Fy") if extra is not None else None))
+                    fy=_wheel_channels(extra, "Fy") if extra is not None else None,
+                    travel=_state_columns(g, [f"z_{w}" for w in WHEELS]),
+                    camber=_wheel_channels(extra, "camber") if extra is not None else None,
+                    deflection=_wheel_channels(extra, "deflection") if extra is not None else None))
     return runs, geometry
 
 
@@ -238,8 +254,12 @@ def _track_map(runs: list[Run], track: TrackGeometry, window: tuple[float, float
                         zorder=10 + i)
             handles.append(Line2D([], [], color="0.15", linewidth=2.2, linestyle=LINESTYLES[i % len(LINESTYLES)],
                                   label=run.label))
-        ax.plot(*centre[0], marker=">", color="black", markersize=9, linestyle="none", zorder=20)
-        ax.annotate("start", centre[0], textcoords="offset points", xytext=(8, 8), fontsize=10)
+        # the start: an arrow along the direction of travel, 4 % of the view's extent long
+        heading = centre[1] - centre[0]
+        heading = heading / max(float(np.linalg.norm(heading)), 1e-12)
+        extent = float(np.max(np.ptp(np.vstack([left, right]), axis=0)))
+        ax.annotate("start", xy=centre[0] + 0.04 * extent * heading, xytext=centre[0], fontsize=10, zorder=20,
+                    arrowprops={"arrowstyle": "-|>", "color": "black", "linewidth": 2.0})
         ax.set_aspect("equal", adjustable="box")
         fig.colorbar(lines, cax=ax.inset_axes((1.03, 0.0, 0.025, 1.0)), label="speed [m/s]")
         ax.set_xlabel("x [m]")
@@ -325,6 +345,19 @@ def _tyre_loads(runs: list[Run]) -> Figure:
     return _per_wheel(runs, [r.fz for r in runs], "vertical load $F_z$ [N]", "Tyre loads")
 
 
+def _multibody_figures(runs: list[Run]) -> dict[str, Figure]:
+    """Suspension travel, camber and tyre deflection of the runs that have them (the multibody's)."""
+    figures = {}
+    for name, attr, scale, ylabel, what in zip(
+            MULTIBODY_FIGURES, ("travel", "camber", "deflection"), (1e3, np.degrees(1.0), 1e3),
+            ("travel z [mm] (+ bump)", "camber [deg]", "radial deflection [mm]"),
+            ("Suspension travel", "Camber", "Tyre deflection")):
+        have = [r for r in runs if getattr(r, attr) is not None]
+        if have:
+            figures[name] = _per_wheel(have, [scale * getattr(r, attr) for r in have], ylabel, what)
+    return figures
+
+
 def _friction_usage(run: Run) -> np.ndarray:
     """sqrt(Fx^2 + Fy^2) / Fz per wheel; NaN where the wheel is (nearly) unloaded."""
     fz = np.where(run.fz > 1.0, run.fz, np.nan)
@@ -379,6 +412,7 @@ def result_figures(files: list[Path], *, zoom: tuple[float, float] | None = None
         figures["gg"] = _gg(runs)
     if all(r.fx is not None and r.fy is not None for r in runs):
         figures["friction"] = _friction(runs)
+    figures.update(_multibody_figures(runs))
     return figures
 
 
@@ -453,9 +487,10 @@ def _sweep_line(rows: list[dict], param: str, others: list[str], track: str) -> 
                 failed_label = None
         best = _best_row(rows)
         if best is not None:
-            ax.plot([float(best[param])], [best["lap_time_s"]], linestyle="none", marker="*", markersize=16,
+            lap = _number(best["lap_time_s"])
+            ax.plot([float(best[param])], [lap], linestyle="none", marker="*", markersize=16,
                     color="gold", markeredgecolor="black", zorder=5,
-                    label=f"best: {best['lap_time_s']:.3f} s at {param} = {float(best[param]):g}")
+                    label=f"best: {lap:.3f} s at {param} = {float(best[param]):g}")
         ax.set_xlabel(param)
         ax.set_ylabel("sector time [s]")
         ax.legend(loc="best")
@@ -495,7 +530,7 @@ def _sweep_heatmap(rows: list[dict], params: list[str], track: str) -> Figure:
         if best is not None:
             j, i = xs.index(float(best[px])), ys.index(float(best[py]))
             ax.add_patch(Rectangle((j - 0.5, i - 0.5), 1.0, 1.0, fill=False, edgecolor="gold", linewidth=3,
-                                   label=f"best: {best['lap_time_s']:.3f} s"))
+                                   label=f"best: {_number(best['lap_time_s']):.3f} s"))
             ax.legend(loc="upper right")
         ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs])
         ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys])
