@@ -45,7 +45,8 @@ def _load(config: Path, overrides: list[str]):
 
 
 class _IpoptProgress:
-    """One live line per stage: iteration, objective, primal infeasibility, elapsed time."""
+    """One live line per stage: iteration, objective, primal infeasibility, elapsed time; written to
+    a file or pipe (no terminal), one plain line per iteration instead."""
 
     def __init__(self, console: Console):
         self.console = console
@@ -54,14 +55,19 @@ class _IpoptProgress:
         self.last = None
 
     def __call__(self, stage, info) -> None:
+        line = (f"{escape(stage):>10} iter {info.iteration:4d}  objective {info.objective:12.6f}  "
+                f"inf_pr {info.inf_pr:9.2e}  {info.elapsed_s:7.1f} s")
+        self.last = info
+        if not self.console.is_terminal:
+            self.stage = stage
+            self.console.print(line, markup=False, highlight=False, soft_wrap=True)
+            return
         if stage != self.stage:
             self.close()
             self.stage = stage
             self.live = Live(console=self.console, refresh_per_second=4, transient=False)
             self.live.start()
-        self.last = info
-        self.live.update(f"[cyan]{stage:>10}[/] iter {info.iteration:4d}  objective {info.objective:12.6f}  "
-                         f"inf_pr {info.inf_pr:9.2e}  {info.elapsed_s:7.1f} s")
+        self.live.update(f"[cyan]{line[:10]}[/]{line[10:]}")
 
     def close(self) -> None:
         if self.live is not None:
@@ -525,7 +531,10 @@ def sweep(
         def on_point(outcome, done, total):
             style = "green" if outcome.status == "converged" else "red"
             bar.update(task, completed=done, total=total,
-                       last=f"[{style}]#{outcome.position} {outcome.status}[/] {outcome.wall_s:.1f} s")
+                       last=f"[{style}]#{outcome.position} {escape(outcome.status)}[/] {outcome.wall_s:.1f} s")
+            if not err.is_terminal:  # a log file: one line per point
+                err.print(f"sweep {done}/{total}: #{outcome.position} {outcome.status} {outcome.wall_s:.1f} s",
+                          markup=False, highlight=False)
 
         try:
             with interrupt.deferred():

@@ -239,3 +239,13 @@ def test_hardpoints_that_disagree_with_the_chassis_exit_2(tmp_path):
     assert result.exit_code == 2, result.output
     text = squeezed(result.output)
     assert "car.yaml" in text and "suspension.front.left.wheel_centre_m" in text
+
+
+def test_progress_to_a_file_is_one_line_per_iteration(tmp_path):
+    """Without a terminal (a log file, CI), the IPOPT progress is plain lines, no carriage returns."""
+    result = runner.invoke(app, ["solve", str(DEMO), "--nodes", "20", "--set", "mesh.spacing_m=null",
+                                 "--out", str(tmp_path / "p.h5")])
+    assert result.exit_code == 0, result.output
+    lines = [line for line in result.output.splitlines() if " iter " in line]
+    assert len(lines) > 5 and "\r" not in result.output
+    assert [int(line.split(" iter ")[1].split()[0]) for line in lines[:3]] == [0, 1, 2]
