@@ -268,9 +268,15 @@ def plot(
     compare: list[Path] = typer.Option([], "--compare", help="further result files to overlay"),
     out_dir: Path = typer.Option(Path("figures"), "-o", "--out-dir", help="folder for the PNG figures"),
     zoom: Optional[str] = typer.Option(None, "--zoom", help="distance range S0:S1 [m] of the zoomed map"),
+    speed_unit: str = typer.Option("m/s", "--speed-unit", help="m/s, km/h or mph"),
 ) -> None:
-    """PNG figures: racing line, velocities and yaw rate, inputs, tyre loads, g-g diagram, friction use."""
-    from mltp.results.plots import plot_result
+    """PNG figures: racing line, velocities and yaw rate, inputs, tyre loads, g-g diagram, friction use,
+    and for the multibody suspension travel, camber and tyre deflection."""
+    from mltp.results.plots import SPEED_UNITS, plot_result
+
+    if speed_unit not in SPEED_UNITS:
+        _fail_input(InputError([Problem(source="--speed-unit", key="", value=speed_unit,
+                                        expected=f"one of {', '.join(SPEED_UNITS)}")]))
 
     files = [file, *compare]
     _existing(files)
@@ -282,7 +288,7 @@ def plot(
         except (ValueError, AssertionError):
             _fail_input(InputError([Problem(source="--zoom", key="", value=zoom, expected="S0:S1 with S0 < S1 [m]")]))
     try:
-        written = plot_result(files, out_dir, zoom=window)
+        written = plot_result(files, out_dir, zoom=window, speed_unit=speed_unit)
     except (OSError, KeyError) as e:
         _fail_input(InputError([Problem(source=str(file), key="", expected=f"an mltp result file ({e})")]))
     for path in written:

@@ -175,3 +175,13 @@ def test_plot_track_hillclimb(tmp_path):
     out = plot_track(ROOT / "tracks" / "hillclimb.yaml", tmp_path / "track" / "hillclimb.png", nodes=120)
     assert out == tmp_path / "track" / "hillclimb.png"
     assert_png(out, (round(trackplots.FIGSIZE[1] * trackplots.DPI), round(trackplots.FIGSIZE[0] * trackplots.DPI)))
+
+
+def test_speed_unit_scales_the_speeds_and_names_the_unit(solved):
+    si = result_figures([solved])
+    kmh = result_figures([solved], speed_unit="km/h")
+    line_si, line_kmh = (f["velocities"].axes[0].get_lines()[0].get_ydata() for f in (si, kmh))
+    np.testing.assert_allclose(line_kmh, 3.6 * line_si)
+    assert "[km/h]" in kmh["velocities"].axes[0].get_ylabel()
+    with pytest.raises(ValueError, match="speed unit"):
+        result_figures([solved], speed_unit="kph")

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import h5py
@@ -44,6 +44,7 @@ MODELS = ("dt", "aba")
 WHEELS = ("FL", "FR", "RL", "RR")
 WHEEL_NAMES = ("front left", "front right", "rear left", "rear right")
 G = 9.81  # [m/s^2]
+SPEED_UNITS = {"m/s": 1.0, "km/h": 3.6, "mph": 3600.0 / 1609.344}  # factor from m/s
 MULTIBODY_FIGURES = ("suspension_travel", "camber", "tyre_deflection")  # where a run has the channels
 RESULT_FIGURES = ("track_map", "track_map_zoom", "velocities", "inputs", "tyre_loads", "gg", "friction",
                   *MULTIBODY_FIGURES)
@@ -222,7 +223,7 @@ def slowest_window(run: Run, half_width: float = ZOOM_HALF_WIDTH) -> tuple[float
 
 # ------------------------------------------------------------------------------------- result figures
 def _track_map(runs: list[Run], track: TrackGeometry, window: tuple[float, float] | None,
-               box: tuple[float, float] | None) -> Figure:
+               box: tuple[float, float] | None, unit: str = "m/s") -> Figure:
     """Plan view: road surface, edges, and each run's racing line coloured by speed (Fig. 7).
 
     With `window` the view is limited to the track between those arc lengths and the nodes are
@@ -261,7 +262,7 @@ def _track_map(runs: list[Run], track: TrackGeometry, window: tuple[float, float
         ax.annotate("start", xy=centre[0] + 0.04 * extent * heading, xytext=centre[0], fontsize=10, zorder=20,
                     arrowprops={"arrowstyle": "-|>", "color": "black", "linewidth": 2.0})
         ax.set_aspect("equal", adjustable="box")
-        fig.colorbar(lines, cax=ax.inset_axes((1.03, 0.0, 0.025, 1.0)), label="speed [m/s]")
+        fig.colorbar(lines, cax=ax.inset_axes((1.03, 0.0, 0.025, 1.0)), label=f"speed [{unit}]")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         if window is None:
@@ -287,14 +288,14 @@ def _track_map(runs: list[Run], track: TrackGeometry, window: tuple[float, float
     return fig
 
 
-def _velocities(runs: list[Run]) -> Figure:
+def _velocities(runs: list[Run], unit: str = "m/s") -> Figure:
     """Forward and lateral velocity and yaw rate against distance (Fig. 8)."""
     with rc_context(STYLE):
         fig, axes = _figure(3, 1, sharex=True)
         for i, run in enumerate(runs):
             for ax, values in zip(axes[:, 0], (run.vx, run.vy, np.degrees(run.yaw_rate))):
                 ax.plot(run.s, values, linewidth=1.6, label=run.label, **_style(i))
-        for ax, label in zip(axes[:, 0], ("forward $v_x$ [m/s]", "lateral $v_y$ [m/s]", "yaw rate $r$ [deg/s]")):
+        for ax, label in zip(axes[:, 0], (f"forward $v_x$ [{unit}]", f"lateral $v_y$ [{unit}]", "yaw rate $r$ [deg/s]")):
             ax.set_ylabel(label)
         axes[1, 0].axhline(0.0, color="0.5", linewidth=0.8)
         axes[2, 0].axhline(0.0, color="0.5", linewidth=0.8)
@@ -371,7 +372,7 @@ def _friction(runs: list[Run]) -> Figure:
                       "Tyre friction used", ylim=(0.0, 1.08 * top))
 
 
-def _gg(runs: list[Run]) -> Figure:
+def _gg(runs: list[Run], unit: str = "m/s") -> Figure:
     """g-g diagram: lateral against longitudinal acceleration in g, coloured by speed."""
     with rc_context(STYLE):
         fig, axes = _figure()
@@ -389,27 +390,32 @@ def _gg(runs: list[Run]) -> Figure:
         ax.set_aspect("equal", adjustable="datalim")
         ax.set_xlabel("lateral acceleration $a_y$ [g]")
         ax.set_ylabel("longitudinal acceleration $a_x$ [g]")
-        fig.colorbar(points, ax=ax, label="speed [m/s]")
+        fig.colorbar(points, ax=ax, label=f"speed [{unit}]")
         ax.legend(loc="best")
         ax.set_title(_title("g-g diagram", runs))
     return fig
 
 
 def result_figures(files: list[Path], *, zoom: tuple[float, float] | None = None,
-                   labels: list[str] | None = None) -> dict[str, Figure]:
+                   labels: list[str] | None = None, speed_unit: str = "m/s") -> dict[str, Figure]:
     """The result figures by name (see RESULT_FIGURES); gg and friction only where every run has the
-    accelerations and tyre forces. `zoom` = (s0, s1) [m]; default: the slowest point of the first run
-    +- ZOOM_HALF_WIDTH."""
+    accelerations and tyre forces, the multibody's channels where a run has them. `zoom` = (s0, s1)
+    [m]; default: the slowest point of the first run +- ZOOM_HALF_WIDTH. `speed_unit`: one of
+    SPEED_UNITS (accelerations are in g)."""
     if zoom is not None and not zoom[0] < zoom[1]:
         raise ValueError(f"zoom: need s0 < s1, got {zoom}")
+    if speed_unit not in SPEED_UNITS:
+        raise ValueError(f"speed unit {speed_unit!r}: expected one of {', '.join(SPEED_UNITS)}")
     runs, track = read_runs(files, labels)
     window = (float(zoom[0]), float(zoom[1])) if zoom is not None else slowest_window(runs[0])
+    k = SPEED_UNITS[speed_unit]
+    runs = [replace(r, speed=k * r.speed, vx=k * r.vx, vy=k * r.vy) for r in runs]
     whole = window[0] <= track.s[0] and window[1] >= track.s[-1]
-    figures = {"track_map": _track_map(runs, track, None, None if whole else window),
-               "track_map_zoom": _track_map(runs, track, window, None),
-               "velocities": _velocities(runs), "inputs": _inputs(runs), "tyre_loads": _tyre_loads(runs)}
+    figures = {"track_map": _track_map(runs, track, None, None if whole else window, speed_unit),
+               "track_map_zoom": _track_map(runs, track, window, None, speed_unit),
+               "velocities": _velocities(runs, speed_unit), "inputs": _inputs(runs), "tyre_loads": _tyre_loads(runs)}
     if all(r.ax is not None and r.ay is not None for r in runs):
-        figures["gg"] = _gg(runs)
+        figures["gg"] = _gg(runs, speed_unit)
     if all(r.fx is not None and r.fy is not None for r in runs):
         figures["friction"] = _friction(runs)
     figures.update(_multibody_figures(runs))
@@ -429,9 +435,9 @@ def _save(figures: dict[str, Figure], out_dir: Path) -> list[Path]:
 
 
 def plot_result(files: list[Path], out_dir: Path, *, zoom: tuple[float, float] | None = None,
-                labels: list[str] | None = None) -> list[Path]:
+                labels: list[str] | None = None, speed_unit: str = "m/s") -> list[Path]:
     """Write the result figures of one or more result files (overlaid) to out_dir; returns the PNGs."""
-    return _save(result_figures(files, zoom=zoom, labels=labels), out_dir)
+    return _save(result_figures(files, zoom=zoom, labels=labels, speed_unit=speed_unit), out_dir)
 
 
 # ------------------------------------------------------------------------------------- sweeps
