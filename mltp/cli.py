@@ -429,6 +429,45 @@ def compare(
         out.print(str(path), markup=False)
 
 
+@app.command()
+def animate(
+    result: Path = typer.Argument(..., help="result HDF5"),
+    output: Path = typer.Option(..., "--out", help="lap.gif, or lap.mp4 (needs ffmpeg)"),
+    model: str = typer.Option("", "--model", help="dt or aba (default: aba when the file has it, else dt)"),
+    fps: float = typer.Option(20.0, "--fps", help="frames per second of the video"),
+    playback: float = typer.Option(1.0, "--playback", help="how many times faster than real time"),
+) -> None:
+    """The car moving on the ribbon in plan view (for the multibody with its roll and pitch), speed
+    and time overlaid."""
+    import h5py
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    from mltp.results.animation import render
+
+    _existing([result])
+    problems = []
+    if not output.parent.is_dir():
+        problems.append(Problem(source=str(output), key="--out", expected="a path in an existing folder"))
+    if not (0.0 < fps <= 120.0):
+        problems.append(Problem(source="--fps", key="", value=fps, expected="a number in (0, 120]"))
+    if not (0.0 < playback <= 1000.0):
+        problems.append(Problem(source="--playback", key="", value=playback, expected="a number in (0, 1000]"))
+    if problems:
+        _fail_input(InputError(problems))
+    try:
+        if not model:
+            with h5py.File(result, "r") as f:
+                model = "aba" if "aba" in f else "dt"
+        with Progress(TextColumn("[cyan]frames"), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
+                      console=err) as bar:
+            task = bar.add_task("frames", total=None)
+            written = render(result, model, output, fps=fps, playback=playback,
+                             on_frame=lambda done, total: bar.update(task, completed=done, total=total))
+    except (KeyError, OSError, ValueError) as e:
+        _fail_input(InputError([Problem(source=str(result), key=f"/{model}", expected=str(e).strip("'\""))]))
+    out.print(f"{written}", markup=False)
+
+
 @app.command("export")
 def export(
     result: Path = typer.Argument(..., help="result HDF5"),
