@@ -33,7 +33,7 @@ err = Console(stderr=True)
 
 
 def _fail_input(error: Exception) -> None:
-    err.print(f"[bold red]error:[/] {error}", markup=True, highlight=False)
+    err.print(f"[bold red]error:[/] {escape(str(error))}", markup=True, highlight=False)
     raise typer.Exit(2)
 
 
@@ -118,6 +118,10 @@ def solve(
         _fail_input(InputError([Problem(source="--warm-start", key="", value=str(warm_start),
                                         expected="an existing mltp result file (.h5)")]))
     target = out_file or Path("results") / f"{config.stem}.h5"
+    inputs = [config, run.car_source, run.track_source] + ([warm_start] if warm_start is not None else [])
+    if any(target.resolve() == Path(p).resolve() for p in inputs) or target.is_dir():
+        _fail_input(InputError([Problem(source="--out", key="", value=str(target),
+                                        expected="a result path that is neither an input file nor a folder")]))
     opt = _parse_optimize(optimize) if optimize is not None else None
     progress = None if (quiet or as_json) else _IpoptProgress(err)
     try:
@@ -131,6 +135,10 @@ def solve(
     finally:
         if progress is not None:
             progress.close()
+    if not result.converged and _holds_converged(target):
+        target = target.with_name(f"{target.stem}.failed.h5")
+        err.print(f"not converged: written to {target}, beside the converged result it would have replaced",
+                  markup=False)
     write_result(target, result)
     rows = read_summary(target)
     if as_json:
@@ -155,6 +163,17 @@ def solve(
                           f"{m.attrs['worst_violation']:.3g} (scaled), is at s = {m.attrs['worst_violation_s']:.0f} m "
                           f"({m.attrs['worst_violation_row']} row)", markup=False)
     raise typer.Exit(0 if result.converged else 1)
+
+
+def _holds_converged(path: Path) -> bool:
+    """Whether `path` is a result file whose every model converged."""
+    from mltp.results.h5io import read_summary
+
+    try:
+        rows = read_summary(path)
+    except (OSError, KeyError, ValueError):
+        return False
+    return bool(rows) and all(r["status"] == "converged" for r in rows)
 
 
 def _parse_optimize(text: str):

@@ -15,14 +15,13 @@ the expected values of the converged cases in place: every other line, comments 
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from mltp.atomic import replacing
 from mltp.config import InputError, Problem, load_run
 from mltp.config.yamlfile import dotted, read_yaml
 
@@ -145,10 +144,8 @@ def update_baselines(path: Path, outcomes: list[CaseOutcome]) -> int:
         updated += 1
     for after, text in sorted(inserts, reverse=True):
         lines.insert(after, text)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write("".join(lines))
-    os.replace(tmp, path)
+    with replacing(path, keep_mode=True) as tmp:
+        tmp.write_text("".join(lines))
     return updated
 
 

@@ -19,10 +19,8 @@ import csv
 import hashlib
 import itertools
 import multiprocessing as mp
-import os
 import queue
 import signal
-import tempfile
 import threading
 import time
 import traceback
@@ -35,6 +33,7 @@ import numpy as np
 import yaml
 
 from mltp import interrupt
+from mltp.atomic import replacing
 from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
 from mltp.config.errors import OVERRIDE_SOURCE
 from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
@@ -416,30 +415,21 @@ def write_summary(out_dir: Path, rows: list[dict], sensitivities: dict[str, list
     (the same columns as datasets, and /sensitivities/<key>), both written atomically."""
     columns = [*SWEEP_SUMMARY_KEYS, *keys]
     csv_path, h5_path = out_dir / "summary.csv", out_dir / "summary.h5"
-    fd, tmp = tempfile.mkstemp(prefix=".summary.", suffix=".csv.tmp", dir=out_dir)
-    with os.fdopen(fd, "w", newline="") as fh:
+    with replacing(csv_path) as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
-    os.replace(tmp, csv_path)
-    fd, tmp = tempfile.mkstemp(prefix=".summary.", suffix=".h5.tmp", dir=out_dir)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            for col in columns:
-                values = [r[col] for r in rows]
-                if all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in values):
-                    f.create_dataset(col, data=np.array(values, dtype=float))
-                else:
-                    f.create_dataset(col, data=[str(v) for v in values], dtype=h5py.string_dtype())
-            f.attrs["parameters"] = list(keys)
-            g = f.create_group("sensitivities")
-            for key, values in sensitivities.items():
-                g.create_dataset(key, data=np.array(values, dtype=float)).attrs["units"] = "s per unit of the parameter"
-        os.replace(tmp, h5_path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with replacing(h5_path, suffix=".h5.tmp") as tmp, h5py.File(tmp, "w") as f:
+        for col in columns:
+            values = [r[col] for r in rows]
+            if all(isinstance(v, (int, float, np.number)) and not isinstance(v, bool) for v in values):
+                f.create_dataset(col, data=np.array(values, dtype=float))
+            else:
+                f.create_dataset(col, data=[str(v) for v in values], dtype=h5py.string_dtype())
+        f.attrs["parameters"] = list(keys)
+        g = f.create_group("sensitivities")
+        for key, values in sensitivities.items():
+            g.create_dataset(key, data=np.array(values, dtype=float)).attrs["units"] = "s per unit of the parameter"
     return csv_path, h5_path
 
 

@@ -249,3 +249,42 @@ def test_progress_to_a_file_is_one_line_per_iteration(tmp_path):
     lines = [line for line in result.output.splitlines() if " iter " in line]
     assert len(lines) > 5 and "\r" not in result.output
     assert [int(line.split(" iter ")[1].split()[0]) for line in lines[:3]] == [0, 1, 2]
+
+
+def test_out_may_not_name_an_input_and_a_failed_solve_keeps_the_converged_result(tmp_path):
+    config = tmp_path / "run.yaml"
+    config.write_text(DEMO.read_text().replace("car: ../cars/fsae.yaml", f"car: {ROOT / 'cars' / 'fsae.yaml'}")
+                      .replace("track: ../tracks/short.yaml", f"track: {ROOT / 'tracks' / 'short.yaml'}"))
+    before = config.read_text()
+    result = runner.invoke(app, ["solve", str(config), "--out", str(config), "--quiet"])
+    assert result.exit_code == 2 and "neither an input file" in result.output
+    assert config.read_text() == before
+    out = tmp_path / "r.h5"
+    small = ["--nodes", "20"]
+    assert runner.invoke(app, ["solve", str(config), *small, "--out", str(out), "--quiet"]).exit_code == 0
+    stamp = out.stat().st_mtime_ns
+    result = runner.invoke(app, ["solve", str(config), *small, "--set", "solver.max_iter=3", "--out", str(out)])
+    assert result.exit_code == 1
+    assert out.stat().st_mtime_ns == stamp  # the converged result stands
+    failed = tmp_path / "r.failed.h5"
+    assert failed.is_file() and "r.failed.h5" in " ".join(result.output.split())
+    with h5py.File(failed) as f:
+        assert f["dt"].attrs["status"] != "converged"
+
+
+def test_result_files_honour_the_umask(tmp_path):
+    import os
+
+    old = os.umask(0o027)
+    try:
+        out = tmp_path / "r.h5"
+        assert runner.invoke(app, ["solve", str(DEMO), "--nodes", "20", "--out", str(out), "--quiet"]).exit_code == 0
+        assert out.stat().st_mode & 0o777 == 0o640
+    finally:
+        os.umask(old)
+
+
+def test_console_markup_in_user_text_is_printed_as_is(tmp_path):
+    result = runner.invoke(app, ["validate", str(DEMO), "--set", "car.[/x]=1"])
+    assert result.exit_code == 2, result.output
+    assert "[/x]" in result.output and "Traceback" not in result.output

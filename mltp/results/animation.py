@@ -11,8 +11,6 @@ Library code: `render` reports progress through a callback and writes the file a
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -25,6 +23,7 @@ from matplotlib.animation import FFMpegWriter, PillowWriter
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
+from mltp.atomic import replacing
 from mltp.results.plots import DPI, STYLE, _track_geometry
 from mltp.track.ribbon import euler_zyx_to_rotation
 
@@ -156,9 +155,7 @@ def render(path: str | Path, model: str, out: str | Path, *, fps: float = 20.0, 
             pitch = np.interp(times, motion.t, motion.pitch)
             attitude = (rear, side, roll, pitch)
 
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=out.parent)
-        os.close(fd)
-        try:
+        with replacing(out, suffix=out.suffix) as tmp:
             with writer.saving(fig, tmp, dpi=DPI / 1.5):
                 for i in range(len(times)):
                     car.set_xy(_footprint(x[i], y[i], heading[i], motion.length, motion.width))
@@ -173,8 +170,4 @@ def render(path: str | Path, model: str, out: str | Path, *, fps: float = 20.0, 
                     writer.grab_frame()
                     if on_frame is not None:
                         on_frame(i + 1, len(times))
-            os.replace(tmp, out)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
     return out

@@ -6,8 +6,6 @@ the final name. Readers need only h5py.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -16,6 +14,7 @@ import h5py
 import numpy as np
 
 import mltp
+from mltp.atomic import replacing
 from mltp.ocp.collocation import Collocation, collocation
 from mltp.ocp.transcription import Trajectory
 from mltp.results.result import ModelResult, SolveResult
@@ -54,29 +53,22 @@ def write_result(path: str | Path, result: SolveResult) -> Path:
     """Write `result` to `path` atomically; returns the final path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp.h5", dir=path.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["mltp_version"] = mltp.__version__
-            f.attrs["created_utc"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
-            f.attrs["config_yaml"] = result.config_yaml
-            f.attrs["config_sha256"] = result.config_sha256
-            f.attrs["casadi_version"] = ca.__version__
-            f.attrs["ipopt_version"] = ipopt_version()
-            tr = result.track
-            g = f.create_group("track")
-            for name, data, unit in (("s", tr.s, "m"), ("origin", tr.origin, "m"), ("euler_zyx", tr.euler_zyx, "rad"),
-                                     ("width_left", tr.width_left, "m"), ("width_right", tr.width_right, "m"),
-                                     ("omega", tr.omega, "rad/m")):
-                g.create_dataset(name, data=data).attrs["units"] = unit
-            g.attrs.update({"name": tr.name, "closed": bool(tr.closed), "length_m": float(tr.length)})
-            for name, res in result.models.items():
-                _write_model(f.create_group(name), res)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with replacing(path, suffix=".tmp.h5") as tmp, h5py.File(tmp, "w") as f:
+        f.attrs["mltp_version"] = mltp.__version__
+        f.attrs["created_utc"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+        f.attrs["config_yaml"] = result.config_yaml
+        f.attrs["config_sha256"] = result.config_sha256
+        f.attrs["casadi_version"] = ca.__version__
+        f.attrs["ipopt_version"] = ipopt_version()
+        tr = result.track
+        g = f.create_group("track")
+        for name, data, unit in (("s", tr.s, "m"), ("origin", tr.origin, "m"), ("euler_zyx", tr.euler_zyx, "rad"),
+                                 ("width_left", tr.width_left, "m"), ("width_right", tr.width_right, "m"),
+                                 ("omega", tr.omega, "rad/m")):
+            g.create_dataset(name, data=data).attrs["units"] = unit
+        g.attrs.update({"name": tr.name, "closed": bool(tr.closed), "length_m": float(tr.length)})
+        for name, res in result.models.items():
+            _write_model(f.create_group(name), res)
     return path
 
 

@@ -13,8 +13,6 @@ import base64
 import csv
 import html
 import io
-import os
-import tempfile
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -23,6 +21,7 @@ from matplotlib import rc_context
 from matplotlib.figure import Figure
 
 import mltp
+from mltp.atomic import replacing
 from mltp.results.h5io import read_summary
 from mltp.results.plots import DPI, MODELS, STYLE, result_figures, sweep_figures, sweep_parameters
 
@@ -207,13 +206,6 @@ def write_report(inputs: list[Path], out_html: Path) -> Path:
 
     out_html = Path(out_html)
     out_html.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out_html.name}.", suffix=".tmp", dir=out_html.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(page)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; a report is meant to be shared
-        os.replace(tmp, out_html)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with replacing(out_html) as tmp:
+        tmp.write_text(page, encoding="utf-8")
     return out_html
