@@ -2,11 +2,14 @@
 
 The loader is PyYAML's SafeLoader with two changes: floats written without a dot (`1e-8`) are
 floats, as in YAML 1.2 (PyYAML reads them as strings), and duplicate keys are an error rather
-than silently keeping the last one.
+than silently keeping the last one. Before any work a file must be a regular file of at most
+MAX_BYTES; a document may nest at most MAX_DEPTH levels and, its aliases expanded, hold at most
+MAX_NODES values (a few aliases can otherwise stand for billions of values).
 """
 from __future__ import annotations
 
 import re
+import stat
 from collections.abc import Hashable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,6 +20,13 @@ import yaml
 from mltp.config.errors import InputError, Problem
 
 KeyPath = tuple[str | int, ...]
+
+#: the largest input file read [bytes]: a 1 m track of 100 km in CSV-like YAML is a few MB
+MAX_BYTES = 64 * 2**20
+#: the deepest nesting of mappings and lists (a car file nests 4 levels)
+MAX_DEPTH = 32
+#: the most values a document may hold with its aliases expanded (a track of 1e5 samples x 6)
+MAX_NODES = 2_000_000
 
 
 class Loader(yaml.SafeLoader):
@@ -64,6 +74,12 @@ def read_yaml(path: str | Path, *, label: str | None = None) -> YamlDocument:
     path = Path(path)
     label = label if label is not None else str(path)
     try:
+        info = path.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise InputError([Problem(label, "", "a regular file (not a folder, pipe or device)")])
+        if info.st_size > MAX_BYTES:
+            raise InputError([Problem(label, "", f"a file of at most {MAX_BYTES // 2**20} MiB "
+                                                 f"(this one has {info.st_size / 2**20:.0f} MiB)")])
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError([Problem(label, "", "an existing file (not found)")]) from None
@@ -86,17 +102,20 @@ def read_yaml(path: str | Path, *, label: str | None = None) -> YamlDocument:
 
 def parse_yaml(text: str, *, label: str, path: Path | None = None) -> YamlDocument:
     """Parse YAML text, recording the line of every mapping key and sequence item."""
-    loader = Loader(text)
+    loader = None
     try:
+        loader = Loader(text)
         node = loader.get_single_node()
         lines: dict[KeyPath, int] = {}
         problems: list[Problem] = []
         if node is not None:
             lines[()] = node.start_mark.line + 1
-            _record(loader, node, (), lines, problems, label, set())
+            _record(loader, node, (), lines, problems, label, set(), [0])
         if problems:
             raise InputError(problems)
         data = loader.construct_document(node) if node is not None else None
+    except RecursionError:
+        raise InputError([Problem(label, "", f"YAML nested at most {MAX_DEPTH} levels deep")]) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         reason = " ".join(str(part) for part in (exc.context, exc.problem) if part)
@@ -114,7 +133,8 @@ def parse_yaml(text: str, *, label: str, path: Path | None = None) -> YamlDocume
     except yaml.YAMLError as exc:
         raise InputError([Problem(label, "", f"valid YAML ({exc})")]) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     return YamlDocument(label=label, path=path, data=data, lines=lines)
 
 
@@ -131,9 +151,17 @@ def _record(
     problems: list[Problem],
     label: str,
     active: set[int],
+    count: list[int],
 ) -> None:
     if id(node) in active:  # a recursive alias: its keys are already recorded
         return
+    count[0] += 1
+    if count[0] > MAX_NODES:
+        raise InputError([Problem(label, dotted(path), f"at most {MAX_NODES:,} values with the aliases expanded",
+                                  line=node.start_mark.line + 1)])
+    if len(path) > MAX_DEPTH:
+        raise InputError([Problem(label, dotted(path[:MAX_DEPTH]), f"YAML nested at most {MAX_DEPTH} levels deep",
+                                  line=node.start_mark.line + 1)])
     active.add(id(node))
     if isinstance(node, yaml.MappingNode):
         first_line: dict[Hashable, int] = {}
@@ -141,7 +169,7 @@ def _record(
             if key_node.tag == "tag:yaml.org,2002:merge":  # `<<: *anchor` merges keys into this level
                 merged = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
                 for source in merged:
-                    _record(loader, source, path, lines, problems, label, active)
+                    _record(loader, source, path, lines, problems, label, active, count)
                 continue
             key = loader.construct_object(key_node, deep=True)
             if not isinstance(key, Hashable):
@@ -160,12 +188,12 @@ def _record(
             first_line[key] = line
             child = (*path, key if isinstance(key, (str, int)) else str(key))
             lines[child] = line
-            _record(loader, value_node, child, lines, problems, label, active)
+            _record(loader, value_node, child, lines, problems, label, active, count)
     elif isinstance(node, yaml.SequenceNode):
         for index, item in enumerate(node.value):
             child = (*path, index)
             lines[child] = item.start_mark.line + 1
-            _record(loader, item, child, lines, problems, label, active)
+            _record(loader, item, child, lines, problems, label, active, count)
     active.discard(id(node))
 
 
