@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
+from mltp.config.ipopt_whitelist import option_problem
 from mltp.vehicle.params import SETUP_PARAMETERS
 
 
@@ -376,16 +377,18 @@ class Solver(_Schema):
         "compile the per-interval derivatives with the C compiler (cached in ~/.cache/mltp)", default=True
     )
     ipopt_options: dict[str, Any] = _f(
-        "further IPOPT options, passed as given (name: string, integer, number or boolean)",
+        "further IPOPT options: its numerical options only (tolerances, barrier and line-search "
+        "settings, MUMPS pivoting), each with a value of its kind",
         default_factory=dict,
     )
 
     @field_validator("ipopt_options")
     @classmethod
-    def _scalar_options(cls, value: dict[str, Any]) -> dict[str, Any]:
-        for name, option in value.items():
-            if not isinstance(option, (str, int, float, bool)):
-                raise ValueError(f"option values that are strings or numbers ({name} is not)")
+    def _numerical_options(cls, value: dict[str, Any]) -> dict[str, Any]:
+        problems = [f"{name}: {problem}" for name, option in value.items()
+                    if (problem := option_problem(name, option)) is not None]
+        if problems:
+            raise ValueError("; ".join(problems))
         return value
 
 
