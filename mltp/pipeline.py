@@ -332,10 +332,11 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
                        str(run.config_path))
     result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=frames)
     dt = double_track.build(run.car)
+    aba = _multibody(run) if name == "aba" else None  # before any solve: a car without a suspension is refused
     p = setup_vector(run.car)
     warm, source = None, ""
     if warm_start is not None:
-        warm = read_trajectory(warm_start, "dt")
+        warm = _warm_trajectory(warm_start, "dt", dt, frames)
         source = f"{warm_start}:/dt"
     t0 = time.perf_counter()
     if optimize is not None and name == "dt":
@@ -352,7 +353,6 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
         if earlier is not None and not _same_mesh(earlier[1], frames.s):
             earlier = None  # on another mesh the mapping is the better start (see docs/performance.md)
         aba_source = f"{warm_start}:/aba" if earlier is not None else "dt"
-        aba = _multibody(run)
         if optimize is not None:  # the double-track above stays at the configured setup: it starts the multibody
             result.models["aba"] = _solve_optimized(
                 run, aba, frames, p, optimize, aba_source, progress,
@@ -360,6 +360,27 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
         else:
             result.models["aba"] = _solve_multibody(run, frames, dt, stage, aba, progress, earlier, aba_source)
     return result
+
+
+def _warm_trajectory(path: Path, model: str, vehicle: VehicleModel,
+                     frames: TrackFrames) -> tuple[Trajectory, np.ndarray, Collocation]:
+    """The /`model` trajectory of a warm-start file; InputError when the file is not a result of
+    this model (not HDF5, truncated, another model's states) on this track (its mesh spans
+    another length)."""
+    try:
+        warm = read_trajectory(path, model)
+    except (OSError, KeyError, ValueError) as exc:
+        raise InputError([Problem(source="--warm-start", key="", value=str(path),
+                                  expected=f"an mltp result file with a /{model} solution ({exc})")]) from None
+    if warm[0].x.shape[1] != vehicle.nx or warm[0].u.shape[1] != vehicle.nu:
+        raise InputError([Problem(source="--warm-start", key=f"/{model}/states", value=str(path),
+                                  expected=f"{vehicle.nx} states and {vehicle.nu} controls per node")])
+    span = float(warm[1][-1] - warm[1][0])
+    if abs(span - (frames.s[-1] - frames.s[0])) > 1e-6 * frames.length + 1e-6:
+        raise InputError([Problem(source="--warm-start", key=f"/{model}/s", value=str(path),
+                                  expected=f"a result on this track ({frames.s[-1] - frames.s[0]:.1f} m; "
+                                           f"this one spans {span:.1f} m)")])
+    return warm
 
 
 def _earlier_solution(path: Path | None, model: str) -> tuple[Trajectory, np.ndarray, Collocation] | None:

@@ -42,3 +42,40 @@ def test_special_files_are_refused(tmp_path):
     assert result.exit_code == 2 and "regular file" in result.output
     result = runner.invoke(app, ["validate", str(tmp_path)])
     assert result.exit_code == 2 and "Traceback" not in result.output
+
+
+def test_bad_warm_starts_are_input_errors(demo60, tmp_path):
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    demo = root / "configs" / "demo.yaml"
+    text = tmp_path / "notes.h5"
+    text.write_text("not a result")
+    truncated = tmp_path / "cut.h5"
+    truncated.write_bytes(demo60.read_bytes()[:5000])
+    skid = tmp_path / "skid.yaml"
+    skid.write_text(f"car: {root / 'cars' / 'fsae.yaml'}\ntrack: {root / 'tracks' / 'skidpad.yaml'}\n"
+                    "mesh: {nodes: 20, placement: uniform}\n")
+    for bad, fragment in ((text, "mltp result file"), (truncated, "mltp result file")):
+        result = runner.invoke(app, ["solve", str(demo), "--nodes", "20", "--warm-start", str(bad),
+                                     "--out", str(tmp_path / "x.h5")])
+        assert result.exit_code == 2 and fragment in " ".join(result.output.split()) and "Traceback" not in result.output
+    result = runner.invoke(app, ["solve", str(skid), "--warm-start", str(demo60), "--out", str(tmp_path / "x.h5")])
+    assert result.exit_code == 2 and "on this track" in " ".join(result.output.split())
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_multibody_without_a_suspension_is_refused_before_any_solve(tmp_path):
+    import yaml
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    car = yaml.safe_load((root / "cars" / "fsae.yaml").read_text())
+    car.pop("suspension")
+    (tmp_path / "car.yaml").write_text(yaml.safe_dump(car))
+    config = tmp_path / "run.yaml"
+    config.write_text(f"car: car.yaml\ntrack: {root / 'tracks' / 'short.yaml'}\nmodel: aba\n")
+    start = time.perf_counter()
+    result = runner.invoke(app, ["solve", str(config), "--out", str(tmp_path / "x.h5"), "--quiet"])
+    assert result.exit_code == 2 and "suspension" in result.output
+    assert time.perf_counter() - start < 5.0  # no double-track solve first
