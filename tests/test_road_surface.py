@@ -96,3 +96,16 @@ def test_the_contact_is_fixed_in_space_and_does_no_work(hill_frames):
             deflections.append(d)
             assert abs(d_true - d_dot) < 1e-6 * np.linalg.norm(V[0:3])
         assert abs(deflections[0] - deflections[1]) < 1e-7
+
+
+def test_a_closed_lap_surface_is_continuous_across_the_start():
+    """On a closed lap the surface past the finish is the surface past the start: a patch at the
+    last node (s = L) equals a patch at the first (s = 0), so the periodic lap sees one road."""
+    from mltp.config import load_track
+
+    ribbon = load_track(DEMO.parent.parent / "tracks" / "skidpad.yaml")
+    u = np.linspace(-2.0, 2.0, 9)
+    for part_end, part_start in zip(ribbon.surface_points(ribbon.length + u), ribbon.surface_points(u)):
+        np.testing.assert_allclose(part_end, part_start, atol=1e-9)
+    ends = surface_patches(ribbon.surface_points, np.array([0.0, ribbon.length]), np.array([2.0, 2.0]))
+    np.testing.assert_allclose(ends[0], ends[1], atol=1e-9)

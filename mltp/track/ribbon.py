@@ -282,7 +282,8 @@ class Ribbon:
         inside = np.mod(s, self.length) if self.closed else np.clip(s, 0.0, self.length)
         q, euler, _ = self._euler_and_omega(inside)
         rotation = euler_zyx_to_rotation(euler)
-        return q[:, :3] + (s - inside)[:, None] * rotation[:, :, 0], rotation[:, :, 1]
+        beyond = np.zeros_like(s) if self.closed else s - inside  # how far past an open end
+        return q[:, :3] + beyond[:, None] * rotation[:, :, 0], rotation[:, :, 1]
 
     def frames(self, s_nodes) -> TrackFrames:
         """Track frames {S_k} at the arc lengths s_nodes (strictly increasing, within [0, length])."""
