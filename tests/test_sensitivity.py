@@ -76,10 +76,12 @@ def test_multibody_optimum_beats_its_sweep_and_is_stationary():
     """`--optimize` with the multibody model: the double-track stays at the configured setup (it starts
     the multibody), the multibody's aero balance becomes a decision variable. Solved to tol 1e-8: at
     an interior optimum the parameter's multiplier is a stationarity residual, of the order of the
-    dual tolerance (2.1e-6 measured at the default 1e-6)."""
-    base = [*BASE[:2], "mesh.placement=uniform", "solver.tol=1e-8", "sensitivities=[car.aero.balance]"]
+    dual tolerance (2.1e-6 measured at the default 1e-6). On the demo's own node placement (N = 40):
+    the uniform 40-interval mesh does not resolve the banked corner for the multibody, whose
+    optimisation there ends in a slower local optimum."""
+    base = [*BASE[:2], "solver.tol=1e-8", "sensitivities=[car.aero.balance]"]
     run = load_run(DEMO, base)
-    lo, hi = 0.35, 0.55
+    lo, hi = 0.25, 0.55
     result = solve_case(run, model="aba", optimize=Optimize("car.aero.balance", lo, hi))
     best = result.models["aba"]
     assert best.converged and result.models["dt"].converged
