@@ -123,6 +123,9 @@ def solve(
         _fail_input(InputError([Problem(source="--out", key="", value=str(target),
                                         expected="a result path that is neither an input file nor a folder")]))
     opt = _parse_optimize(optimize) if optimize is not None else None
+    if opt is not None:  # both bounds must be values the key may take
+        for bound in (opt.lo, opt.hi):
+            _load(config, [*overrides, f"{opt.key}={bound!r}"])
     progress = None if (quiet or as_json) else _IpoptProgress(err)
     try:
         with interrupt.deferred():

@@ -7,7 +7,10 @@
   the radius of the corridor's outer edge, R_c + w_out - half-width (R_c the centre line's radius),
   so a stretch whose outer-edge radius stays below R_min while the track turns by at least a half
   turn cannot be driven (a shorter kink can be cut across and is let through).
-- An open sector's start speed above the car's drag-limited top speed cannot be held.
+- An open sector's start speed above the car's drag-limited top speed cannot be held, nor a start
+  offset outside the corridor at s = 0.
+- The mesh needs at least MIN_INTERVALS intervals, and an open sector at least MIN_SECTOR_WHEELBASES
+  wheelbases of road: a shorter one holds less than the car's own length and a corner.
 """
 from __future__ import annotations
 
@@ -20,6 +23,10 @@ from mltp.vehicle.scales import top_speed
 
 #: a turn at least this large [rad] must fit the corridor's outer edge (a hairpin's half turn)
 HAIRPIN_TURN = np.pi
+#: the fewest mesh intervals (the schema's own minimum of mesh.nodes)
+MIN_INTERVALS = 2
+#: the shortest open sector, in wheelbases of the car
+MIN_SECTOR_WHEELBASES = 2.0
 
 
 def min_turning_radius(car: CarParams) -> float:
@@ -34,9 +41,23 @@ def _stretches(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def problems(car: CarParams, frames: TrackFrames, start_speed: float | None,
-             car_source: str, track_source: str, config_source: str) -> list[Problem]:
+             car_source: str, track_source: str, config_source: str, start_n: float | None = None) -> list[Problem]:
     """What makes the track undriveable for the car (empty when nothing does)."""
     found = []
+    if frames.n_intervals < MIN_INTERVALS:
+        found.append(Problem(source=config_source, key="mesh.spacing_m", value=round(float(frames.length), 3),
+                             expected=f"a mesh of at least {MIN_INTERVALS} intervals on this {frames.length:.1f} m "
+                                      "track (a spacing of at most half its length)"))
+    if not frames.closed and frames.length < MIN_SECTOR_WHEELBASES * car.wheelbase:
+        found.append(Problem(source=track_source, key="centerline", value=round(float(frames.length), 3),
+                             expected=f"an open sector at least {MIN_SECTOR_WHEELBASES:g} wheelbases long "
+                                      f"({MIN_SECTOR_WHEELBASES * car.wheelbase:g} m for {car_source})"))
+    if start_n is not None and not frames.closed:
+        lo, hi = -frames.width_right[0] + car.half_width, frames.width_left[0] - car.half_width
+        if not lo <= start_n <= hi:
+            found.append(Problem(source=config_source, key="start.n_m", value=start_n,
+                                 expected=f"a start offset within the corridor at s = 0: from {lo:.2f} to {hi:.2f} m "
+                                          "(the track's widths less the car's half width)"))
     corridor = frames.width_left + frames.width_right - 2 * car.half_width
     for first, last in _stretches(corridor < 0.0):
         found.append(Problem(
@@ -68,8 +89,8 @@ def problems(car: CarParams, frames: TrackFrames, start_speed: float | None,
 
 
 def check(car: CarParams, frames: TrackFrames, start_speed: float | None, car_source: str,
-          track_source: str, config_source: str) -> None:
+          track_source: str, config_source: str, start_n: float | None = None) -> None:
     """Raise InputError listing every reason the car cannot drive `frames`."""
-    found = problems(car, frames, start_speed, car_source, track_source, config_source)
+    found = problems(car, frames, start_speed, car_source, track_source, config_source, start_n)
     if found:
         raise InputError(found)

@@ -329,7 +329,7 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     _check_model(run, name)
     frames = mesh_frames(run)
     driveability.check(run.car, frames, run.settings.start.speed, str(run.car_source), str(run.track_source),
-                       str(run.config_path))
+                       str(run.config_path), run.settings.start.n)
     result = SolveResult(config_yaml=run.resolved_yaml, config_sha256=run.sha256, track=frames)
     dt = double_track.build(run.car)
     aba = _multibody(run) if name == "aba" else None  # before any solve: a car without a suspension is refused

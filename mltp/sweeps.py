@@ -83,13 +83,13 @@ def parse_axis(text: str) -> Axis:
             if len(parts) != 3:
                 raise ValueError
             a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1:
+            if not 1 <= n <= MAX_POINTS:
                 raise ValueError
             values = tuple(round(float(v), 12) for v in np.linspace(a, b, n))
         else:
             values = tuple(float(v) for v in spec.split(","))
     except ValueError:
-        raise bad("a:b:n (n >= 1 values from a to b) or v1,v2,... (numbers)") from None
+        raise bad(f"a:b:n (1 <= n <= {MAX_POINTS:,} values from a to b) or v1,v2,... (numbers)") from None
     if not all(np.isfinite(values)):
         raise bad("finite numbers")
     if len(set(values)) != len(values):
@@ -496,6 +496,9 @@ def _order(row: dict, keys: Sequence[str]) -> tuple:
 
 
 # ------------------------------------------------------------------------------------------ run
+#: the most points of one sweep: each is a solve of seconds to minutes, so more is days of work
+#: (and a plan of 1e8 points would not fit in memory)
+MAX_POINTS = 10_000
 PointCallback = Callable[[Outcome, int, int], None]  # (outcome, points finished, points to solve)
 
 
@@ -510,8 +513,14 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
 
     if model not in ("dt", "aba"):
         raise InputError([Problem("--model", "", "dt or aba", value=model)])
-    out_dir.mkdir(parents=True, exist_ok=True)
+    points = int(np.prod([len(a.values) for a in axes], dtype=float))
+    if not 2 <= points <= MAX_POINTS:
+        raise InputError([Problem("--set", "", f"a sweep of 2 to {MAX_POINTS:,} points (for one value: mltp "
+                                               f"solve --set KEY=VALUE)", value=f"{points:,} points")])
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError([Problem(str(out_dir), "", "a folder for the sweep's files (this is a file)")])
     jobs = prepare(config, axes, out_dir, model=model, base_overrides=base_overrides)
+    out_dir.mkdir(parents=True, exist_ok=True)  # only once every point's input is valid
     pending = [j for j in jobs if not j.done]
     by_position = {j.point.position: j for j in pending}
     no_file: dict[int, str] = {}

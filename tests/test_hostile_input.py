@@ -79,3 +79,44 @@ def test_multibody_without_a_suspension_is_refused_before_any_solve(tmp_path):
     result = runner.invoke(app, ["solve", str(config), "--out", str(tmp_path / "x.h5"), "--quiet"])
     assert result.exit_code == 2 and "suspension" in result.output
     assert time.perf_counter() - start < 5.0  # no double-track solve first
+
+
+def _demo():
+    from pathlib import Path
+
+    return Path(__file__).resolve().parents[1] / "configs" / "demo.yaml"
+
+
+@pytest.mark.parametrize("override, fragment", [
+    ("car.chassis.cog_height_m=100", "roll the car over"),
+    ("car.wheels.radius_m=5", "overlap front and rear"),
+    ("car.tyre.lateral.pKy1=-5", "pKy1"),
+    ("car.tyre.longitudinal.pCx1=100", "pCx1"),
+    ("car.tyre.lateral.pDy2=-1", "stays positive"),
+    ("start.n_m=50", "within the corridor"),
+    ("mesh.spacing_m=1.0e6", "at least 2 intervals"),
+])
+def test_physically_impossible_setups_are_refused(tmp_path, override, fragment):
+    result = runner.invoke(app, ["solve", str(_demo()), "--set", override, "--out", str(tmp_path / "x.h5")])
+    assert result.exit_code == 2, result.output
+    assert fragment in " ".join(result.output.split()) and "Traceback" not in result.output
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_optimize_bounds_must_be_values_the_key_may_take(tmp_path):
+    result = runner.invoke(app, ["solve", str(_demo()), "--optimize", "car.brakes.balance=-5:5",
+                                 "--out", str(tmp_path / "x.h5")])
+    assert result.exit_code == 2 and "brakes.balance" in result.output
+
+
+def test_sweeps_of_one_point_or_too_many_are_refused_and_write_nothing(tmp_path):
+    out = tmp_path / "sweep"
+    for spec in ("car.brakes.balance=0.6", "car.brakes.balance=0.5:0.7:100000000"):
+        result = runner.invoke(app, ["sweep", str(_demo()), "--set", spec, "-o", str(out)])
+        assert result.exit_code == 2, result.output
+        assert "Traceback" not in result.output
+    assert not out.exists()
+    file = tmp_path / "file"
+    file.write_text("x")
+    result = runner.invoke(app, ["sweep", str(_demo()), "--set", "car.brakes.balance=0.5,0.6", "-o", str(file)])
+    assert result.exit_code == 2 and "folder" in result.output

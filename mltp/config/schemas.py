@@ -51,6 +51,16 @@ class Chassis(_Schema):
         "half the car's overall width: the margin kept to the track edges [m]", gt=0
     )
 
+    @model_validator(mode="after")
+    def _stable_against_rollover(self) -> "Chassis":
+        """A CoM higher than half the narrower track tips the car over before its tyres slide at
+        any friction above 1 (static stability factor t / (2 h) < 1)."""
+        limit = 0.5 * min(self.track_front_m, self.track_rear_m)
+        if self.cog_height_m >= limit:
+            raise ValueError(f"cog_height_m below half the narrower track ({limit:g} m): "
+                             f"{self.cog_height_m:g} m would roll the car over in any corner")
+        return self
+
     @field_validator("cog_to_front_axle_m")
     @classmethod
     def _within_wheelbase(cls, value: float, info: ValidationInfo) -> float:
@@ -104,7 +114,7 @@ class Powertrain(_Schema):
 
 
 class TyreLongitudinal(_Schema):
-    pCx1: float = _f("shape factor C_x [-]", gt=0)
+    pCx1: float = _f("shape factor C_x, at most 2 (one peak) [-]", gt=0, le=2)
     pDx1: float = _f("peak longitudinal friction mu_x at the nominal load [-]", gt=0)
     pDx2: float = _f("variation of mu_x with load (per unit of dfz) [-]")
     pDx3: float = _f("variation of mu_x with camber squared [1/rad^2]")
@@ -114,12 +124,12 @@ class TyreLongitudinal(_Schema):
 
 
 class TyreLateral(_Schema):
-    pCy1: float = _f("shape factor C_y [-]", gt=0)
+    pCy1: float = _f("shape factor C_y, at most 2 (one peak) [-]", gt=0, le=2)
     pDy1: float = _f("peak lateral friction mu_y at the nominal load [-]", gt=0)
     pDy2: float = _f("variation of mu_y with load (per unit of dfz) [-]")
     pDy3: float = _f("variation of mu_y with camber squared [1/rad^2]")
     pEy1: float = _f("curvature factor E_y at the nominal load, at most 1 [-]", le=1)
-    pKy1: float = _f("maximum cornering stiffness K_y / F_z0 [1/rad]")
+    pKy1: float = _f("maximum cornering stiffness K_y / F_z0 [1/rad]", gt=0)
     pKy2: float = _f("load at which K_y peaks, as a multiple of F_z0 [-]", gt=0)
     pVy3: float = _f("camber thrust: vertical shift of F_y / F_z per radian of camber [1/rad]")
 
@@ -133,11 +143,25 @@ class TyreCombined(_Schema):
     rCy1: float = _f("shape factor of G_y [-]", gt=0)
 
 
+#: friction must stay positive up to this multiple of the nominal load (dfz = 3)
+TYRE_LOAD_RANGE = 4.0
+
+
 class Tyre(_Schema):
     Fz0_N: float = _f("nominal vertical load of the Magic Formula coefficients [N]", gt=0)
     longitudinal: TyreLongitudinal = _f("pure longitudinal slip coefficients (Pacejka 4.E9-4.E18)")
     lateral: TyreLateral = _f("pure lateral slip coefficients (Pacejka 4.E19-4.E30)")
     combined: TyreCombined = _f("combined slip weighting coefficients (Pacejka 4.E50-4.E57)")
+
+    @model_validator(mode="after")
+    def _friction_positive_over_the_loads(self) -> "Tyre":
+        dfz = TYRE_LOAD_RANGE - 1.0
+        for name, mu0, slope in (("longitudinal.pDx2", self.longitudinal.pDx1, self.longitudinal.pDx2),
+                                 ("lateral.pDy2", self.lateral.pDy1, self.lateral.pDy2)):
+            if mu0 + slope * dfz <= 0.0:
+                raise ValueError(f"friction that stays positive up to {TYRE_LOAD_RANGE:g} x Fz0_N: {name} = "
+                                 f"{slope:g} makes it {mu0 + slope * dfz:.3g} there")
+        return self
 
 
 _Point = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -207,6 +231,14 @@ class CarFile(_Schema):
         "double-wishbone suspension of the multibody model; null = none (the aba model needs it)",
         default=None,
     )
+
+    @model_validator(mode="after")
+    def _wheels_fit_the_wheelbase(self) -> "CarFile":
+        """Front and rear wheels of diameter 2 R must not overlap: 2 R < the wheelbase."""
+        if 2.0 * self.wheels.radius_m >= self.chassis.wheelbase_m:
+            raise ValueError(f"wheels.radius_m below half the wheelbase ({self.chassis.wheelbase_m / 2:g} m): "
+                             f"{self.wheels.radius_m:g} m wheels would overlap front and rear")
+        return self
 
     @model_validator(mode="after")
     def _hardpoints_match_chassis(self) -> "CarFile":

@@ -30,13 +30,13 @@ MAX_NODES = 2_000_000
 
 
 class Loader(yaml.SafeLoader):
-    """SafeLoader that also reads `1e-8`, `-2E+3` as floats."""
+    """SafeLoader that also reads `1e-8`, `-2E+3`, `1.0e6`, `.5e2` as floats (YAML 1.2 numbers)."""
 
 
 Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
 )
 
 
