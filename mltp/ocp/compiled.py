@@ -17,6 +17,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import casadi as ca
@@ -71,19 +72,43 @@ def compile_library(name: str, source: Path, libraries: tuple[str, ...] = ()) ->
     return library
 
 
+def _source(fn: ca.Function, reverse: bool, folder: str) -> Path:
+    """The C source of `fn` (and with `reverse` its first-order reverse derivative, casadi's `adj1_`
+    naming, which `casadi.external` finds) written into `folder`."""
+    gen = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+    gen.add(fn)
+    if reverse:
+        gen.add(fn.reverse(1))
+    gen.generate(folder + os.sep)
+    return Path(folder, f"{fn.name()}.c")
+
+
 def compile_function(fn: ca.Function, reverse: bool = False) -> ca.Function:
     """`fn` as a compiled external Function (same inputs and outputs), or `fn` itself if no compiler.
-    With `reverse`, its first-order reverse derivative is compiled into the same library (casadi's
-    `adj1_` naming, which `casadi.external` finds), so that the external can be differentiated once."""
+    With `reverse`, its first-order reverse derivative is compiled into the same library, so that the
+    external can be differentiated once."""
     if compiler() is None:
         return fn
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
-        gen = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
-        gen.add(fn)
-        if reverse:
-            gen.add(fn.reverse(1))
-        gen.generate(tmp + os.sep)
-        library = compile_library(fn.name(), Path(tmp, f"{fn.name()}.c"))
+        library = compile_library(fn.name(), _source(fn, reverse, tmp))
     return ca.external(fn.name(), str(library))
+
+
+def compile_all(functions: list[tuple[ca.Function, bool]], workers: int | None = None) -> None:
+    """Build the libraries of (Function, reverse) pairs into the cache, `workers` compilers at a
+    time (default: one per CPU), so that `compile_function` then finds them: the sources are
+    generated one after the other, the compilers run side by side."""
+    if compiler() is None or not functions:
+        return
+    folder = cache_dir()
+    folder.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=folder) as tmp:
+        sources = []
+        for i, (fn, reverse) in enumerate(functions):
+            sub = Path(tmp, str(i))
+            sub.mkdir()
+            sources.append((fn.name(), _source(fn, reverse, str(sub))))
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+            list(pool.map(lambda item: compile_library(*item), sources))

@@ -21,7 +21,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from mltp.ocp.compiled import compile_function
+from mltp.ocp.compiled import compile_all, compile_function
 from mltp.ocp.transcription import Transcription, map_over_mesh
 
 
@@ -57,6 +57,16 @@ def _assemble(n_rows: int, n_cols: int, contributions, rows, cols, keep_upper: b
     values = ca.mtimes(scatter, ca.vertcat(*contributions))
     pattern = ca.Sparsity.triplet(n_rows, n_cols, (keys % n_rows).tolist(), (keys // n_rows).tolist())
     return ca.sparsity_cast(values, pattern)
+
+
+def compile_blocks(tr: Transcription) -> None:
+    """Compile every library the compiled residuals, Jacobian and Hessian of `tr` load (each
+    block's residual and its two derivatives) side by side into the cache."""
+    functions = []
+    for F, data, _, _ in tr.blocks:
+        functions.append((F, True))
+        functions += [(_block_derivative(F, len(data), kind)[0], False) for kind in ("jac", "hess")]
+    compile_all(functions)
 
 
 def constraint_residuals(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.MX:

@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from mltp import interrupt
-from mltp.ocp.derivatives import constraint_jacobian, constraint_residuals, lagrangian_hessian
+from mltp.ocp.derivatives import compile_blocks, constraint_jacobian, constraint_residuals, lagrangian_hessian
 from mltp.ocp.linear_solver_runtime import tune_process
 from mltp.ocp.settings import SolverSettings
 from mltp.ocp.transcription import Transcription
@@ -176,6 +176,8 @@ class Solver:
 
     def _derivatives(self) -> None:
         pb, st = self.problem, self.settings
+        if st.compile and (self._jac_g is None or self._hess_lag is None):
+            compile_blocks(pb)
         if self._jac_g is None:
             self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile))
             self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"])
