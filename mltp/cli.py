@@ -5,7 +5,6 @@ Exit codes: 0 solved and converged; 1 the solver did not converge (the result is
 """
 from __future__ import annotations
 
-import csv
 import json
 import sys
 from pathlib import Path
@@ -18,6 +17,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from mltp import interrupt
+from mltp.atomic import replacing
 from mltp.config import InputError, json_schema, load_run
 from mltp.config.errors import Problem
 from mltp.track.ribbon import TrackError
@@ -232,8 +232,16 @@ def schema(kind: str = typer.Argument("run", help="run, car or track"),
         _fail_input(e)
     if output is None:
         sys.stdout.write(text + "\n")
-    else:
-        output.write_text(text + "\n")
+        return
+    _writable_file(output, "-o")
+    with replacing(output) as tmp:
+        tmp.write_text(text + "\n")
+
+
+def _writable_file(path: Path, option: str) -> None:
+    """Exit 2 unless `path` can be a file written: not a folder, in an existing folder."""
+    if path.is_dir() or not path.parent.is_dir():
+        _fail_input(InputError([Problem(source=str(path), key=option, expected="a file path in an existing folder")]))
 
 
 @app.command()
@@ -242,6 +250,7 @@ def summary(files: list[Path] = typer.Argument(..., help="result files"),
             markdown: bool = typer.Option(False, "--markdown", help="print a Markdown table")) -> None:
     """Table of results: file, model, status, lap time, nodes, variables, iterations, wall time, and
     the settings that differ between the files (what a sweep or a comparison varied)."""
+    from mltp.results.csvfile import write_csv
     from mltp.results.h5io import read_summary
     from mltp.results.settings_diff import file_settings, varied_settings
 
@@ -260,10 +269,8 @@ def summary(files: list[Path] = typer.Argument(..., help="result files"),
     keys = ["file", "track", "model", "status", "lap_time_s", "nodes", "variables", "constraints",
             "iterations", "wall_s", *varied]
     if csv_file is not None:
-        with open(csv_file, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=keys)
-            writer.writeheader()
-            writer.writerows(rows)
+        _writable_file(csv_file, "--csv")
+        write_csv(csv_file, keys, [[r[k] for k in keys] for r in rows])
     if markdown:
         lines = ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
         lines += ["| " + " | ".join(f"{r[k]:.3f}" if isinstance(r[k], float) else str(r[k]) for k in keys) + " |"
@@ -519,6 +526,10 @@ def export(
     out.print(f"{output}: {rows.shape[0]} nodes, {rows.shape[1]} channels of /{model}", markup=False)
 
 
+#: the most nodes `track show` marks (a 1 m mesh of 100 km)
+TRACK_SHOW_MAX_NODES = 100_000
+
+
 @track_app.command("show")
 def track_show(
     track: Path = typer.Argument(..., help="track YAML"),
@@ -528,11 +539,16 @@ def track_show(
     """Plan view with widths, elevation, slope and banking against distance, and the node placement."""
     from mltp.results.trackplots import plot_track
 
+    if nodes is not None and not 1 <= nodes <= TRACK_SHOW_MAX_NODES:
+        _fail_input(InputError([Problem(source="--nodes", key="", value=nodes,
+                                        expected=f"an integer from 1 to {TRACK_SHOW_MAX_NODES:,}")]))
+    target = output or track.with_suffix(".png")
+    _writable_file(target, "-o")
     try:
         from mltp.config import load_track
 
         load_track(track)
-        path = plot_track(track, output or track.with_suffix(".png"), nodes=nodes)
+        path = plot_track(track, target, nodes=nodes)
     except InputError as e:
         _fail_input(e)
     out.print(str(path))

@@ -33,6 +33,7 @@ from mltp import driveability
 from mltp.config import LoadedRun
 from mltp.config.build import build_suspension
 from mltp.config.errors import InputError, Problem
+from mltp.resources import check_memory
 from mltp.ocp.model_mapping import dt_to_aba
 from mltp.ocp.projection import Projection, project_states
 from mltp.ocp.collocation import Collocation, collocation
@@ -327,6 +328,7 @@ def solve_case(run: LoadedRun, *, model: str | None = None, warm_start: Path | N
     """Solve the run's case with the requested model; the result holds every model solved."""
     name = model or run.settings.model
     _check_model(run, name)
+    check_memory(run, name)
     frames = mesh_frames(run)
     driveability.check(run.car, frames, run.settings.start.speed, str(run.car_source), str(run.track_source),
                        str(run.config_path), run.settings.start.n)

@@ -37,6 +37,7 @@ from mltp.atomic import replacing
 from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
 from mltp.config.errors import OVERRIDE_SOURCE
 from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
+from mltp.resources import check_memory
 from mltp.results.h5io import read_summary, read_trajectory, write_result
 from mltp.results.plots import SWEEP_SUMMARY_KEYS
 from mltp.results.settings_diff import file_settings
@@ -157,6 +158,7 @@ def prepare(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "
         jobs.append(Job(point, run, path, state == (run.sha256, "converged")))
     if problems:
         raise InputError(list({str(p): p for p in problems}.values()))  # a bad base override: once
+    check_memory(jobs[0].run, model)  # a sweep varies setup parameters only: one mesh for every point
     return jobs
 
 

@@ -120,3 +120,30 @@ def test_sweeps_of_one_point_or_too_many_are_refused_and_write_nothing(tmp_path)
     file.write_text("x")
     result = runner.invoke(app, ["sweep", str(_demo()), "--set", "car.brakes.balance=0.5,0.6", "-o", str(file)])
     assert result.exit_code == 2 and "folder" in result.output
+
+
+@pytest.mark.parametrize("args", [["--nodes", "100000000000000000000"], ["--set", "mesh.spacing_m=1e-9"]])
+def test_meshes_beyond_the_memory_are_refused_with_the_estimate(tmp_path, args):
+    start = time.perf_counter()
+    commands = [["solve", str(_demo()), *args, "--out", str(tmp_path / "x.h5")]]
+    if args[0] == "--nodes":  # a sweep's --set are its axes
+        commands.append(["sweep", str(_demo()), *args, "--set", "car.brakes.balance=0.5,0.6", "-o", str(tmp_path / "s")])
+    for command in commands:
+        result = runner.invoke(app, command)
+        assert result.exit_code == 2, result.output
+        text = " ".join(result.output.split())
+        assert "GiB" in text and "at most about" in text and "Traceback" not in text
+    assert time.perf_counter() - start < 10.0
+    assert not list(tmp_path.iterdir())
+
+
+def test_output_paths_that_are_folders_are_refused(demo60, tmp_path):
+    root = _demo().parent.parent
+    for command in (["schema", "-o", str(tmp_path)], ["summary", str(demo60), "--csv", str(tmp_path)],
+                    ["track", "show", str(root / "tracks" / "short.yaml"), "-o", str(tmp_path)],
+                    ["track", "show", str(root / "tracks" / "short.yaml"), "--nodes", "-5", "-o", str(tmp_path / "t.png")],
+                    ["schema", "-o", str(tmp_path / "missing" / "s.json")]):
+        result = runner.invoke(app, command)
+        assert result.exit_code == 2, (command, result.output)
+        assert "Traceback" not in result.output
+    assert not list(tmp_path.iterdir())
