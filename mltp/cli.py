@@ -573,6 +573,7 @@ def track_import(
                                         expected="centerline or bounds3d")]))
     if not source.is_file():
         _fail_input(InputError([Problem(source=str(source), key="", expected="an existing CSV file")]))
+    _writable_file(output, "-o")
     try:
         data = importers[fmt](source, closed=closed, s_from=s_from, s_to=s_to, name=name)
         ribbon = ribbon_from_track_dict(data)

@@ -147,3 +147,13 @@ def test_output_paths_that_are_folders_are_refused(demo60, tmp_path):
         assert result.exit_code == 2, (command, result.output)
         assert "Traceback" not in result.output
     assert not list(tmp_path.iterdir())
+
+
+def test_track_import_of_a_binary_file_or_into_a_missing_folder(tmp_path):
+    binary = tmp_path / "lap.csv"
+    binary.write_bytes(bytes(range(256)) * 20)
+    for source, out in ((binary, tmp_path / "t.yaml"), (binary, tmp_path / "missing" / "t.yaml")):
+        result = runner.invoke(app, ["track", "import", str(source), "--format", "centerline", "-o", str(out)])
+        assert result.exit_code == 2, result.output
+        assert "Traceback" not in result.output
+    assert [p.name for p in tmp_path.iterdir()] == ["lap.csv"]

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from mltp.atomic import replacing
 from mltp.track.ribbon import Ribbon, TrackError
 
 LENGTH_DECIMALS = 3  # 1 mm
@@ -69,9 +70,10 @@ _TrackDumper.add_representer(
 
 
 def write_track_yaml(path, data: dict) -> None:
-    """Write a track dict (see `track_to_dict`) to `path` in the YAML layout."""
+    """Write a track dict (see `track_to_dict`) to `path` in the YAML layout, atomically."""
     text = yaml.dump(data, Dumper=_TrackDumper, sort_keys=False, default_flow_style=False, width=100)
-    Path(path).write_text(text, encoding="utf-8")
+    with replacing(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
 
 
 def read_track_yaml(path) -> dict:
@@ -114,12 +116,19 @@ def ribbon_from_track_dict(d: dict) -> Ribbon:
 
 
 # ----------------------------------------------------------------------------------- CSV input
+#: the largest track CSV read (a 1 m centre line of 100 km is about 6 MB)
+MAX_CSV_BYTES = 256 * 2**20
+
 def _read_csv_columns(path: Path, required, optional=()) -> dict[str, np.ndarray]:
     """Numeric columns of a CSV file whose first non-empty line is the header (optionally after '#')."""
     try:
+        if path.stat().st_size > MAX_CSV_BYTES:
+            raise TrackError(f"{path}: larger than {MAX_CSV_BYTES // 2**20} MiB; expected a track CSV")
         lines = path.read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise TrackError(f"{path}: cannot read: {exc}") from exc
+    except UnicodeDecodeError:
+        raise TrackError(f"{path}: not a text file (not UTF-8); expected a CSV of numbers") from None
     rows = [(i + 1, line) for i, line in enumerate(lines) if line.strip()]
     if not rows:
         raise TrackError(f"{path}: empty file")
