@@ -21,18 +21,18 @@ from mltp.results.h5io import read_trajectory
 from mltp.vehicle import double_track
 from test_cli import DEMO, SHARED, invoke
 
-#: the short sector on a uniform mesh (the demo's curvature placement would move the nodes with N)
-UNIFORM = ["--set", "mesh.placement=uniform"]
 
 
 @pytest.fixture(scope="module")
 def aba_results(tmp_path_factory):
-    """The demo solved with --model aba at N = 40 and N = 80 (uniform), through the command line."""
+    """The demo solved with --model aba at N = 40 and N = 80 on its own node placement (denser in the
+    corner), through the command line. (On a uniform 40-interval mesh, which does not resolve the
+    banked corner for the multibody, its solve can end in a slower local optimum.)"""
     folder = tmp_path_factory.mktemp("aba")
     out = {}
     for N in (40, 80):
         out[N] = folder / f"short_aba_{N}.h5"
-        result = invoke("solve", DEMO, "--model", "aba", "--nodes", N, "--out", out[N], "--quiet", *UNIFORM)
+        result = invoke("solve", DEMO, "--model", "aba", "--nodes", N, "--out", out[N], "--quiet")
         assert result.exit_code == 0, result.output
     return out
 
@@ -56,8 +56,8 @@ def test_solve_aba_writes_both_models_to_the_contract(aba_results):
     # over the sector the tyres carry what the double-track's carry: the time average of the total
     # vertical load is the weight and downforce plus m times the road-normal acceleration (crest, dip,
     # banking), which the two solutions share up to their speed profiles. Averaged with the collocation
-    # quadrature (the points where the dynamics hold): measured 4875 N against 4990 N at N = 40 and 80.
-    # (The node values alone are biased while h is longer than the wheel-hop period: 4280 N at N = 40.)
+    # quadrature (the points where the dynamics hold): the node values alone are biased while h is
+    # longer than the wheel-hop period.
     run = _run(40)
     dt_mean, aba_mean = (_mean_total_load(out, run, m) for m in ("dt", "aba"))
     assert aba_mean == pytest.approx(dt_mean, rel=0.05)
@@ -78,23 +78,20 @@ def test_plots_of_the_multibody_channels(aba_results, tmp_path):
 
 
 @pytest.mark.slow
-def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(tmp_path):
+def test_multibody_sector_time_is_close_to_the_double_track_on_a_resolved_mesh(aba_results):
     """The same car on the same sector: the multibody adds suspension and load-transfer dynamics,
     which the paper found worth 2.2 % on its sector; more than 1 % apart on a mesh that resolves the
     multibody's vertical dynamics would be a modelling error (the demo's own mesh placement, denser
     in the corner, N = 80; docs/validation.md has today's figures and those on the frame planes,
     which do work on the car). Coarser meshes are not resolved: with both inside wheels at the load
     floor in the banked corner this check fails there."""
-    out = tmp_path / "short_aba_80.h5"
-    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet")
-    assert result.exit_code == 0, result.output
-    with h5py.File(out) as f:
+    with h5py.File(aba_results[80]) as f:
         assert f["aba"].attrs["status"] == "converged"
         assert abs(f["aba"].attrs["lap_time_s"] / f["dt"].attrs["lap_time_s"] - 1.0) < 0.01
 
 
 def _run(N: int):
-    return load_run(DEMO, ["mesh.placement=uniform", f"mesh.nodes={N}", "mesh.spacing_m=null"])
+    return load_run(DEMO, [f"mesh.nodes={N}", "mesh.spacing_m=null"])
 
 
 def _mean_total_load(path, run, name: str) -> float:
@@ -116,11 +113,10 @@ def _mean_total_load(path, run, name: str) -> float:
 
 @pytest.mark.slow
 def test_warm_start_from_an_earlier_multibody_solution(aba_results, tmp_path):
-    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody. Measured
-    on this uniform N = 80 mesh: 7 iterations, 144 from the mapped double-track. (At N = 40, where
-    the vertical dynamics are not resolved, 29 against 71.)"""
+    """Same mesh, brake balance moved: the /aba solution of the file starts the multibody, in far
+    fewer iterations than the mapped double-track needs."""
     out = tmp_path / "warm.h5"
-    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet", *UNIFORM,
+    result = invoke("solve", DEMO, "--model", "aba", "--nodes", 80, "--out", out, "--quiet",
                     "--warm-start", aba_results[80], "--set", "car.brakes.balance=0.62")
     assert result.exit_code == 0, result.output
     with h5py.File(out) as f:
@@ -134,8 +130,8 @@ def _local_defects(path, N: int) -> np.ndarray:
     """Each interval re-integrated from its collocation node with the optimal control (constant) and the
     road data of the transcription at the interval's time (`collocation_roads`), scipy's Radau at rtol 1e-9:
     (end state - next node) / state scale, of the intervals that start beyond the first 1/40 of the
-    sector (uniform mesh): that stretch holds the pinned start's wheel spin-up layer (see
-    test_transcription), and every N then compares the same road."""
+    sector: that stretch holds the pinned start's wheel spin-up layer (see test_transcription), and
+    every N then compares the same road."""
     run = _run(N)
     frames = mesh_frames(run)
     traj, s, _ = read_trajectory(path, "aba")
@@ -190,10 +186,9 @@ def test_projected_start_reaches_the_same_optimum(tmp_path):
 def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
     """Halving h must shrink the local defects: Radau IIA (3 stages) has order 5 at the nodes for smooth
     ODEs, but h (~0.1 s at N = 40) is longer than the wheel-hop and wheel-spin time constants (7 ms,
-    1-3 ms), so the stiff states converge at the stage order or less. Measured from N = 40 to 80 (the
-    ribbon-surface contact): rms of all states 6.9x; the chassis' planar pose (x, y, yaw) 62x, 34x,
-    35x. Required: rms >= 4x, planar pose >= 16x (order 4), and the planar position within 0.3 m of
-    the ODE at N = 80."""
+    1-3 ms), so the stiff states converge at the stage order or less. Required: rms of all states
+    >= 4x, the chassis' planar pose (x, y, yaw) >= 16x (order 4), and the planar position within
+    0.3 m of the ODE at N = 80 (docs/performance.md has the measured ratios)."""
     e40, e80 = (_local_defects(aba_results[N], N) for N in (40, 80))
     rms40, rms80 = np.sqrt(np.mean(e40**2)), np.sqrt(np.mean(e80**2))
     assert rms40 / rms80 >= 4.0, (rms40, rms80)
@@ -334,7 +329,7 @@ def _audit(path, road_mode: str | None = None):
 
 @pytest.mark.slow
 def test_energy_audit_of_the_open_sector(aba_results):
-    """The demo sector (uniform N = 80) on the road surface: the energies at the start and the end
+    """The demo sector (N = 80) on the road surface: the energies at the start and the end
     against the work of every force close to 1e-3 of the drive work (the collocation quadrature's
     error), the road does at most 1e-4 of it, and no tyre's friction power is positive. The same
     trajectory over the frames' planes interpolated across each interval (the road the paper's
