@@ -1,7 +1,7 @@
 """What a solve needs before it starts: the mesh intervals of a run and an estimate of its memory.
 
 The estimate is the peak resident memory of `mltp solve` as a base plus a cost per mesh interval,
-both read off solves of the demo at two mesh sizes (docs/performance.md, 2026-12-24): the
+both read off solves of the demo at two mesh sizes (docs/performance.md): the
 double-track's NLP with its KKT factors, and for the multibody the double-track it starts from plus
 its own. A run whose estimate exceeds MEMORY_SHARE of the machine's memory is refused before any
 array of its size is made.
