@@ -32,7 +32,7 @@ from mltp.track.frames import TrackFrames
 from mltp.vehicle import double_track_energy
 from mltp.vehicle.model import VehicleModel
 from mltp.vehicle.multibody_energy import ENERGIES, POWERS, deflection_rates, energy_function
-from mltp.vehicle.multibody_model import MultibodyVehicle
+from mltp.vehicle.multibody_model import MultibodyVehicle, contact_reach
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams
 
 #: the road data's rate by central differences over this share of an interval
@@ -68,7 +68,7 @@ class EnergyAudit:
 def audit_trajectory(mv: MultibodyVehicle, l0: np.ndarray, frames: TrackFrames, col: Collocation,
                      traj: Trajectory, p: np.ndarray, road_mode: str) -> EnergyAudit:
     """The audit of a multibody trajectory on `frames` solved with road data `road_mode`."""
-    reach = max(mv.car.a, mv.car.b) + mv.car.wheel_radius
+    reach = contact_reach(mv.car)
     energy = energy_function(mv, l0)
     rates = deflection_rates(energy)
     N, d = frames.n_intervals, col.degree

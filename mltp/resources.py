@@ -8,10 +8,10 @@ array of its size is made.
 """
 from __future__ import annotations
 
-import math
 import os
 
 from mltp.config import InputError, LoadedRun, Problem
+from mltp.track.mesh import interval_count
 
 BASE_BYTES = {"dt": 150e6, "aba": 330e6}  # interpreter, casadi, IPOPT and the compiled libraries
 INTERVAL_BYTES = {"dt": 0.26e6, "aba": 0.26e6 + 0.54e6}  # per mesh interval
@@ -20,11 +20,9 @@ MEMORY_SHARE = 0.8
 
 
 def mesh_intervals(run: LoadedRun) -> int:
-    """N of the run's mesh: mesh.nodes, or ceil(length / spacing) (`mltp.track.mesh.place_nodes`)."""
+    """N of the run's mesh (`mltp.track.mesh.interval_count`)."""
     mesh = run.settings.mesh
-    if mesh.nodes is not None:
-        return int(mesh.nodes)
-    return max(1, math.ceil(run.ribbon.length / mesh.spacing))
+    return interval_count(run.ribbon.length, nodes=mesh.nodes, spacing=mesh.spacing)
 
 
 def machine_memory() -> float:

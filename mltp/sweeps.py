@@ -38,7 +38,7 @@ from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_ru
 from mltp.config.errors import OVERRIDE_SOURCE
 from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
 from mltp.resources import check_memory
-from mltp.results.h5io import read_summary, read_trajectory, write_result
+from mltp.results.h5io import read_summary, read_trajectory, text, write_result
 from mltp.results.plots import SWEEP_SUMMARY_KEYS
 from mltp.results.settings_diff import file_settings
 from mltp.results.result import SolveResult
@@ -138,7 +138,7 @@ def _file_state(path: Path, model: str) -> tuple[str, str] | None:
     """(config sha256, status) of an existing result file, None when missing or unreadable."""
     try:
         with h5py.File(path, "r") as f:
-            return _text(f.attrs["config_sha256"]), _text(f[model].attrs["status"])
+            return text(f.attrs["config_sha256"]), text(f[model].attrs["status"])
     except (OSError, KeyError):
         return None
 
@@ -435,12 +435,6 @@ def write_summary(out_dir: Path, rows: list[dict], sensitivities: dict[str, list
     return csv_path, h5_path
 
 
-def collect(jobs: Sequence[Job], axes: Sequence[Axis], model: str, statuses: dict[int, str]) -> SweepResult:
-    """Rows in plan order: from the point files; `statuses` for points that have no file (errors)."""
-    pairs = [_row(job, axes, model, statuses.get(job.point.position)) for job in jobs]
-    return _result(pairs)
-
-
 def _result(pairs: list[tuple[dict, dict]]) -> SweepResult:
     keys = sorted({k for _, s in pairs for k in s})
     sensitivities = {k: [s.get(k, float("nan")) for _, s in pairs] for k in keys}
@@ -451,7 +445,7 @@ def previous_parameters(out_dir: Path) -> list[str]:
     """The parameters of the summary already in `out_dir` (an earlier sweep into the same folder)."""
     try:
         with h5py.File(out_dir / "summary.h5", "r") as f:
-            return [_text(k) for k in f.attrs["parameters"]]
+            return [text(k) for k in f.attrs["parameters"]]
     except (OSError, KeyError):
         return []
 
@@ -558,7 +552,3 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
     if plot and plotted and any(r["status"] == "converged" for r in result.rows):
         result.figures = plot_sweep(result.rows, plotted, out_dir)
     return result
-
-
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)

@@ -87,21 +87,15 @@ def compile_function(fn: ca.Function, reverse: bool = False) -> ca.Function:
     """`fn` as a compiled external Function (same inputs and outputs), or `fn` itself if no compiler.
     With `reverse`, its first-order reverse derivative is compiled into the same library, so that the
     external can be differentiated once."""
+    return compile_all([(fn, reverse)])[0]
+
+
+def compile_all(functions: list[tuple[ca.Function, bool]], workers: int | None = None) -> list[ca.Function]:
+    """The external Functions of (Function, reverse) pairs (the Functions themselves without a
+    compiler): the sources are generated one after the other, the missing libraries compiled side
+    by side, `workers` at a time (default: one per CPU)."""
     if compiler() is None:
-        return fn
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=folder) as tmp:
-        library = compile_library(fn.name(), _source(fn, reverse, tmp))
-    return ca.external(fn.name(), str(library))
-
-
-def compile_all(functions: list[tuple[ca.Function, bool]], workers: int | None = None) -> None:
-    """Build the libraries of (Function, reverse) pairs into the cache, `workers` compilers at a
-    time (default: one per CPU), so that `compile_function` then finds them: the sources are
-    generated one after the other, the compilers run side by side."""
-    if compiler() is None or not functions:
-        return
+        return [fn for fn, _ in functions]
     folder = cache_dir()
     folder.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
@@ -111,4 +105,5 @@ def compile_all(functions: list[tuple[ca.Function, bool]], workers: int | None =
             sub.mkdir()
             sources.append((fn.name(), _source(fn, reverse, str(sub))))
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-            list(pool.map(lambda item: compile_library(*item), sources))
+            libraries = list(pool.map(lambda item: compile_library(*item), sources))
+    return [ca.external(fn.name(), str(lib)) for (fn, _), lib in zip(functions, libraries)]

@@ -18,6 +18,8 @@ a fifth of IPOPT's function time, and every Jacobian evaluation computes g as we
 """
 from __future__ import annotations
 
+import functools
+
 import casadi as ca
 import numpy as np
 
@@ -25,6 +27,7 @@ from mltp.ocp.compiled import compile_all, compile_function
 from mltp.ocp.transcription import Transcription, map_over_mesh
 
 
+@functools.lru_cache(maxsize=16)  # each block's two derivatives, built once per transcription
 def _block_derivative(F: ca.Function, n_data: int, kind: str):
     """SX Function (v, data..., p[, lam]) -> nonzeros of jac_v F or hess_v(lam^T F), with (rows, cols)."""
     n_var = F.n_in() - n_data - 1
@@ -59,23 +62,39 @@ def _assemble(n_rows: int, n_cols: int, contributions, rows, cols, keep_upper: b
     return ca.sparsity_cast(values, pattern)
 
 
-def compile_blocks(tr: Transcription) -> None:
-    """Compile every library the compiled residuals, Jacobian and Hessian of `tr` load (each
-    block's residual and its two derivatives) side by side into the cache."""
-    functions = []
-    for F, data, _, _ in tr.blocks:
+Loaded = dict[tuple[int, str], ca.Function]  # (block index, "res" | "jac" | "hess") -> external
+
+
+def compile_blocks(tr: Transcription) -> Loaded:
+    """The compiled residual, Jacobian and Hessian Functions of every block of `tr`, their
+    libraries compiled side by side (`mltp.ocp.compiled.compile_all`)."""
+    keys, functions = [], []
+    for i, (F, data, _, _) in enumerate(tr.blocks):
+        keys.append((i, "res"))
         functions.append((F, True))
-        functions += [(_block_derivative(F, len(data), kind)[0], False) for kind in ("jac", "hess")]
-    compile_all(functions)
+        for kind in ("jac", "hess"):
+            keys.append((i, kind))
+            functions.append((_block_derivative(F, len(data), kind)[0], False))
+    return dict(zip(keys, compile_all(functions)))
 
 
-def constraint_residuals(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.MX:
+def _block_function(i: int, F: ca.Function, n_data: int, kind: str, compiled: bool,
+                    loaded: Loaded | None) -> ca.Function:
+    """Block i's residual ("res") or derivative Function: SX, or compiled (from `loaded` when given)."""
+    fn = F if kind == "res" else _block_derivative(F, n_data, kind)[0]
+    if not compiled:
+        return fn
+    return loaded[(i, kind)] if loaded is not None else compile_function(fn, reverse=kind == "res")
+
+
+def constraint_residuals(tr: Transcription, threads: int = 1, compiled: bool = False,
+                         loaded: Loaded | None = None) -> ca.MX:
     """g(w, p) of `tr` (the same numbers as tr.nlp["g"]) from its affine part and its blocks, the
-    blocks compiled when `compiled`."""
+    blocks compiled when `compiled` (`loaded`: from `compile_blocks`)."""
     w, p = tr.nlp["x"], tr.nlp["p"]
     values, rows = [], []
-    for F, data, vidx, lidx in tr.blocks:
-        fn = compile_function(F, reverse=True) if compiled else F
+    for i, (F, data, vidx, lidx) in enumerate(tr.blocks):
+        fn = _block_function(i, F, len(data), "res", compiled, loaded)
         n_var, n_blocks = F.n_in() - len(data) - 1, vidx.shape[1]
         offsets = np.cumsum([0] + [F.numel_in(i) for i in range(n_var)]).tolist()
         args = [*ca.vertsplit(_gather(w, vidx), offsets), *data, ca.repmat(p, 1, n_blocks)]
@@ -86,13 +105,13 @@ def constraint_residuals(tr: Transcription, threads: int = 1, compiled: bool = F
     return tr.affine_residuals + ca.mtimes(scatter, ca.vertcat(*values))
 
 
-def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: int, compiled: bool):
+def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: int, compiled: bool,
+                   loaded: Loaded | None):
     w, p = tr.nlp["x"], tr.nlp["p"]
     contributions, rows, cols = [], [], []
-    for F, data, vidx, lidx in tr.blocks:
-        fn, r, c = _block_derivative(F, len(data), kind)
-        if compiled:
-            fn = compile_function(fn)
+    for i, (F, data, vidx, lidx) in enumerate(tr.blocks):
+        _, r, c = _block_derivative(F, len(data), kind)
+        fn = _block_function(i, F, len(data), kind, compiled, loaded)
         n_blocks = vidx.shape[1]
         args = [_gather(w, vidx), *data, ca.repmat(p, 1, n_blocks)]
         if kind == "hess":
@@ -105,12 +124,12 @@ def _mapped_blocks(tr: Transcription, kind: str, lam_g: ca.MX | None, threads: i
 
 
 def constraint_jacobian(tr: Transcription, threads: int = 1, compiled: bool = False,
-                        g: ca.MX | None = None) -> ca.Function:
+                        g: ca.MX | None = None, loaded: Loaded | None = None) -> ca.Function:
     """The `jac_g` Function for nlpsol: (x, p) -> (g, jac_g_x), with g the given expression of
     tr.nlp["x"] and tr.nlp["p"] (default: `constraint_residuals` with the same `compiled`)."""
     if g is None:
-        g = constraint_residuals(tr, threads, compiled)
-    contributions, rows, cols = _mapped_blocks(tr, "jac", None, threads, compiled)
+        g = constraint_residuals(tr, threads, compiled, loaded)
+    contributions, rows, cols = _mapped_blocks(tr, "jac", None, threads, compiled, loaded)
     l_rows, l_cols, l_vals = tr.linear_jacobian
     contributions.append(ca.DM(l_vals))
     rows.append(l_rows)
@@ -120,11 +139,12 @@ def constraint_jacobian(tr: Transcription, threads: int = 1, compiled: bool = Fa
                        ["x", "p"], ["g", "jac_g_x"])
 
 
-def lagrangian_hessian(tr: Transcription, threads: int = 1, compiled: bool = False) -> ca.Function:
+def lagrangian_hessian(tr: Transcription, threads: int = 1, compiled: bool = False,
+                       loaded: Loaded | None = None) -> ca.Function:
     """The `hess_lag` Function for nlpsol: (x, p, lam_f, lam_g) -> upper triangle of H."""
     lam_f = ca.MX.sym("lam_f")
     lam_g = ca.MX.sym("lam_g", tr.n_constraints)
-    contributions, rows, cols = _mapped_blocks(tr, "hess", lam_g, threads, compiled)
+    contributions, rows, cols = _mapped_blocks(tr, "hess", lam_g, threads, compiled, loaded)
     q_rows, q_cols, q_vals = tr.objective_hessian
     contributions.append(lam_f * ca.DM(q_vals))
     rows.append(q_rows)

@@ -176,13 +176,14 @@ class Solver:
 
     def _derivatives(self) -> None:
         pb, st = self.problem, self.settings
-        if st.compile and (self._jac_g is None or self._hess_lag is None):
-            compile_blocks(pb)
+        if self._jac_g is not None and self._hess_lag is not None:
+            return
+        loaded = compile_blocks(pb) if st.compile else None
         if self._jac_g is None:
-            self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile))
-            self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"])
+            self._nlp = dict(pb.nlp, g=constraint_residuals(pb, st.threads, st.compile, loaded))
+            self._jac_g = constraint_jacobian(pb, st.threads, st.compile, g=self._nlp["g"], loaded=loaded)
         if self._hess_lag is None:
-            self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile)
+            self._hess_lag = lagrangian_hessian(pb, st.threads, st.compile, loaded)
 
     def jacobian(self, w: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, sp.csc_matrix]:
         """The residuals g(w, p) and their Jacobian, from the `jac_g` Function IPOPT uses."""

@@ -111,7 +111,6 @@ class Transcription:
     linear_jacobian: tuple  # constant Jacobian (rows, cols, values) of the linear constraints
     affine_residuals: ca.MX  # g less the blocks' contributions: affine in w (see `mltp.ocp.derivatives`)
     roads_nodes: np.ndarray  # (ROAD_SIZE, N+1) road data at the nodes
-    roads_points: np.ndarray  # (ROAD_SIZE, N*d) road data at the collocation points
 
     @property
     def n_variables(self) -> int:
@@ -352,7 +351,7 @@ def transcribe(model: VehicleModel, frames: TrackFrames, mesh: MeshSettings, sta
     q = _rate_penalty_hessian(slices, objective, nu, N, frames.closed)
     return Transcription(model, frames, col, nlp, lbw, ubw, np.concatenate(lbg), np.concatenate(ubg),
                          h_scale, x_ref, slices, blocks, q, linear_jac, ca.vertcat(*affine_parts),
-                         roads_n, roads_c)
+                         roads_n)
 
 
 def map_over_mesh(fn: ca.Function, n: int, threads: int) -> ca.Function:

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Polygon
 
 from mltp.atomic import replacing
+from mltp.results.h5io import text
 from mltp.results.plots import DPI, STYLE, _track_geometry
 from mltp.track.ribbon import euler_zyx_to_rotation
 
@@ -47,19 +48,15 @@ class Motion:
     label: str
 
 
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
-
-
 def read_motion(path: str | Path, model: str) -> Motion:
     """The motion of `model` ("dt" or "aba") in a result file."""
     with h5py.File(path, "r") as f:
         if model not in f:
             raise KeyError(f"a result with a /{model} group")
         g = f[model]
-        names = [_text(n) for n in g["states"].attrs["names"]]
+        names = [text(n) for n in g["states"].attrs["names"]]
         states = g["states"][()]
-        car = yaml.safe_load(_text(f.attrs["config_yaml"]))["car"]
+        car = yaml.safe_load(text(f.attrs["config_yaml"]))["car"]
         track = f["track"]
         s_track, yaw_track = track["s"][()], np.unwrap(track["euler_zyx"][:, 0])
         s, n = g["s"][()], g["n"][()]

@@ -14,11 +14,9 @@ import h5py
 import numpy as np
 import yaml
 
+from mltp.results.h5io import text
+
 G = 9.81
-
-
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
 
 
 def _torque_limits(config_yaml: str) -> tuple[float, float]:
@@ -36,7 +34,7 @@ def channel_table(path: str | Path, model: str) -> tuple[list[str], np.ndarray]:
             raise KeyError(f"a result with a /{model} group (this one has: {present})")
         g = f[model]
         n_nodes = len(g["s"])
-        drive_max, brake_max = _torque_limits(_text(f.attrs["config_yaml"]))
+        drive_max, brake_max = _torque_limits(text(f.attrs["config_yaml"]))
 
         def node_rows(data: np.ndarray) -> np.ndarray:
             data = np.asarray(data, float)
@@ -58,13 +56,13 @@ def channel_table(path: str | Path, model: str) -> tuple[list[str], np.ndarray]:
             ("vx", "m/s", g["vx"][()]), ("vy", "m/s", g["vy"][()]), ("yaw_rate", "rad/s", g["yaw_rate"][()]),
         ]
         fz = g["tyres/Fz"]
-        columns += [(f"Fz_{c.lower()}", _text(fz.attrs["units"]), fz[:, i])
-                    for i, c in enumerate(_text(n) for n in fz.attrs["names"])]
+        columns += [(f"Fz_{c.lower()}", text(fz.attrs["units"]), fz[:, i])
+                    for i, c in enumerate(text(n) for n in fz.attrs["names"])]
         states = g["states"]
-        columns += [(_text(name), _text(unit), states[:, i])
+        columns += [(text(name), text(unit), states[:, i])
                     for i, (name, unit) in enumerate(zip(states.attrs["names"], states.attrs["column_units"]))]
         if "extra" in g:
-            columns += [(name, _text(ds.attrs["units"]), ds[()]) for name, ds in g["extra"].items()]
+            columns += [(name, text(ds.attrs["units"]), ds[()]) for name, ds in g["extra"].items()]
     seen: set[str] = set()
     unique = [c for c in columns if not (c[0] in seen or seen.add(c[0]))]
     header = [f"{name} [{unit}]" for name, unit, _ in unique]

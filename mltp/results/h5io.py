@@ -80,11 +80,11 @@ def read_summary(path: str | Path) -> list[dict]:
             if name not in f:
                 continue
             a = f[name].attrs
-            rows.append({"file": str(path), "model": name, "status": _text(a["status"]),
+            rows.append({"file": str(path), "model": name, "status": text(a["status"]),
                          "lap_time_s": float(a["lap_time_s"]), "nodes": int(a["nodes"]),
                          "variables": int(a["n_variables"]), "constraints": int(a["n_constraints"]),
                          "iterations": int(a["iterations"]), "wall_s": float(a["solve_wall_s"]),
-                         "track": _text(f["track"].attrs["name"])})
+                         "track": text(f["track"].attrs["name"])})
     return rows
 
 
@@ -94,11 +94,12 @@ def read_trajectory(path: str | Path, model: str) -> tuple[Trajectory, np.ndarra
         if model not in f:
             raise KeyError(f"{path} has no /{model} group")
         g = f[model]
-        scheme, degree = _text(g.attrs["collocation"]).split("-")
+        scheme, degree = text(g.attrs["collocation"]).split("-")
         traj = Trajectory(x=g["states"][()], xc=g["nlp/xc"][()], zc=g["nlp/zc"][()], zn=g["nlp/zn"][()],
                           u=g["controls/all"][()], h=g["nlp/h"][()])
         return traj, g["s"][()], collocation(scheme, int(degree))
 
 
-def _text(value) -> str:
+def text(value) -> str:
+    """An HDF5 string attribute (bytes or str) as str."""
     return value.decode() if isinstance(value, bytes) else str(value)

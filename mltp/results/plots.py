@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Rectangle
 
+from mltp.results.h5io import text
 from mltp.track.ribbon import euler_zyx_to_rotation
 
 FIGSIZE = (10.0, 6.0)  # [in]
@@ -94,21 +95,17 @@ class Run:
     deflection: np.ndarray | None = None  # (N+1, 4) tyre radial deflections [m] (multibody only)
 
 
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
-
-
 def _track_geometry(f: h5py.File) -> TrackGeometry:
     g = f["track"]
     origin = g["origin"][()]
     y_s = euler_zyx_to_rotation(g["euler_zyx"][()])[:, :, 1]
-    return TrackGeometry(name=_text(g.attrs["name"]), s=g["s"][()], centre=origin,
+    return TrackGeometry(name=text(g.attrs["name"]), s=g["s"][()], centre=origin,
                          left=origin + g["width_left"][()][:, None] * y_s,
                          right=origin - g["width_right"][()][:, None] * y_s, y_s=y_s)
 
 
 def _car_name(f: h5py.File) -> str:
-    config = yaml.safe_load(_text(f.attrs["config_yaml"])) or {}
+    config = yaml.safe_load(text(f.attrs["config_yaml"])) or {}
     car = config.get("car")
     return str(car.get("name", "")) if isinstance(car, dict) else ""
 
@@ -122,7 +119,7 @@ def _wheel_channels(extra: h5py.Group, prefix: str) -> np.ndarray | None:
 
 def _state_columns(group: h5py.Group, names: list[str]) -> np.ndarray | None:
     """The named columns of /<model>/states, None when the model has not all of them."""
-    states = [_text(n) for n in group["states"].attrs.get("names", [])]
+    states = [text(n) for n in group["states"].attrs.get("names", [])]
     if not all(n in states for n in names):
         return None
     return group["states"][:, [states.index(n) for n in names]]

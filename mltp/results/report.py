@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 
 import mltp
 from mltp.atomic import replacing
-from mltp.results.h5io import read_summary
+from mltp.results.h5io import read_summary, text
 from mltp.results.plots import DPI, MODELS, STYLE, result_figures, sweep_figures, sweep_parameters
 
 SUMMARY_COLUMNS = ("file", "track", "model", "status", "lap_time_s", "nodes", "variables", "constraints",
@@ -51,10 +51,6 @@ figure { margin: 1.5em 0; } img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #555; }
 pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 """
-
-
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
 
 
 def _png(fig: Figure) -> str:
@@ -113,7 +109,7 @@ def solver_statistics(path: Path) -> list[dict]:
             if model not in f:
                 continue
             row = {"file": path.name, "model": model}
-            row.update({k: _text(f.attrs[k]) for k in FILE_ATTRS if k in f.attrs})
+            row.update({k: text(f.attrs[k]) for k in FILE_ATTRS if k in f.attrs})
             for key, value in f[model].attrs.items():
                 value = _plain(value)
                 if key not in IN_SUMMARY and isinstance(value, (str, int, float)):
@@ -128,7 +124,7 @@ def _columns(rows: list[dict]) -> list[str]:
 
 def _config(path: Path) -> str:
     with h5py.File(path, "r") as f:
-        return _text(f.attrs["config_yaml"])
+        return text(f.attrs["config_yaml"])
 
 
 def _sweep_rows(folder: Path) -> tuple[list[dict], list[str]]:

@@ -12,9 +12,7 @@ from pathlib import Path
 import h5py
 import yaml
 
-
-def _text(value) -> str:
-    return value.decode() if isinstance(value, bytes) else str(value)
+from mltp.results.h5io import text
 
 
 def scalar_settings(config_yaml: str) -> dict[str, object]:
@@ -34,7 +32,7 @@ def scalar_settings(config_yaml: str) -> dict[str, object]:
 def file_settings(path: str | Path) -> dict[str, object]:
     """`scalar_settings` of a result file's stored config."""
     with h5py.File(path, "r") as f:
-        return scalar_settings(_text(f.attrs["config_yaml"]))
+        return scalar_settings(text(f.attrs["config_yaml"]))
 
 
 def varied_settings(settings: list[dict[str, object]]) -> list[str]:

@@ -27,6 +27,17 @@ _GRID_PER_INTERVAL = 20  # at least this many curvature samples per mesh interva
 _SMOOTHING_INTERVALS = 2.0  # Gaussian standard deviation, in mean node spacings
 
 
+def interval_count(length: float, *, nodes: int | None = None, spacing: float | None = None) -> int:
+    """N of a mesh of `length` [m]: `nodes`, or ceil(length / spacing) (the mean spacing at most `spacing`)."""
+    if nodes is not None:
+        if int(nodes) != nodes or nodes < 1:
+            raise ValueError(f"place_nodes: nodes must be a positive integer, got {nodes}")
+        return int(nodes)
+    if not spacing > 0.0:
+        raise ValueError(f"place_nodes: spacing must be positive, got {spacing}")
+    return max(1, math.ceil(length / spacing))
+
+
 def place_nodes(ribbon: Ribbon, *, nodes: int | None = None, spacing: float | None = None,
                 placement: str = "uniform", curvature_weight: float = 0.5) -> np.ndarray:
     """N + 1 node arc lengths from 0 to ribbon.length; give exactly one of nodes (= N) or spacing.
@@ -40,14 +51,7 @@ def place_nodes(ribbon: Ribbon, *, nodes: int | None = None, spacing: float | No
     if curvature_weight < 0.0:
         raise ValueError(f"place_nodes: curvature_weight must be >= 0, got {curvature_weight}")
     length = ribbon.length
-    if nodes is not None:
-        if int(nodes) != nodes or nodes < 1:
-            raise ValueError(f"place_nodes: nodes must be a positive integer, got {nodes}")
-        n = int(nodes)
-    else:
-        if not spacing > 0.0:
-            raise ValueError(f"place_nodes: spacing must be positive, got {spacing}")
-        n = max(1, math.ceil(length / spacing))
+    n = interval_count(length, nodes=nodes, spacing=spacing)
     uniform = np.linspace(0.0, length, n + 1)
     if placement == "uniform" or curvature_weight == 0.0:
         return uniform

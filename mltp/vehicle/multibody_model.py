@@ -302,6 +302,12 @@ def _rot_static(static) -> np.ndarray:
     return Ry @ Rx
 
 
+def contact_reach(car: CarParams) -> float:
+    """How far from the CoM the tyres touch the road [m]: the longer CoM-to-axle distance plus a wheel
+    radius (the road patches must cover it, `mltp.track.surface.patch_reach`)."""
+    return max(car.a, car.b) + car.wheel_radius
+
+
 def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
     """The ABA model of `car` with the double-wishbone `suspension` (see the module docstring)."""
     mv = MultibodyVehicle.from_setup(car, suspension)
@@ -424,5 +430,5 @@ def build(car: CarParams, suspension: SuspensionSetup) -> VehicleModel:
         output_extra_names=EXTRA, output_extra_units=EXTRA_UNITS,
         periodic=periodic, start_state=start_state, initial_guess=initial_guess, angle_states=(I_YAW,),
         lateral_periodic=True, vertical_states=VERTICAL_STATES,
-        contact_reach=max(car.a, car.b) + car.wheel_radius,
+        contact_reach=contact_reach(car),
     )
