@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test bench bench-aba bench-sweep bench-cars regress clean
+.PHONY: demo test figures bench bench-aba bench-sweep bench-cars regress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -17,6 +17,17 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# docs/figures/ from the shipped configs (the solves go to results/figures/)
+figures: $(STAMP)
+	mkdir -p results/figures
+	rm -rf docs/figures/demo docs/figures/kinematics docs/figures/sweep
+	$(BIN)/mltp solve configs/demo.yaml --model aba --nodes 80 --out results/figures/demo_aba.h5 --quiet
+	$(BIN)/mltp plot results/figures/demo_aba.h5 -o docs/figures/demo
+	$(BIN)/mltp sweep configs/demo.yaml --set car.brakes.balance=0.5:0.7:5 -o results/figures/sweep
+	mkdir -p docs/figures/sweep && cp results/figures/sweep/*.png docs/figures/sweep/
+	$(BIN)/mltp kinematics cars/fsae.yaml -o docs/figures/kinematics
+	$(BIN)/mltp track show tracks/hillclimb.yaml -o docs/figures/hillclimb_track.png
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dt.py

@@ -14,7 +14,7 @@ inertia correction (Waechter and Biegler 2006, sec. 3.1) refactors with a Hessia
 after a first try without (on the hill-climb's 1 m mesh 77 for 42 iterations).
 The default spacing, 1.0 m, is the paper's density: its multibody NLP had 156,000 variables on a
 2 km sector; ours has 75 per node (24 states at a node and at 2 own Radau points, 2 controls, h),
-so 2,000 nodes. `--project-start` sets `solver.project_multibody_start` (`mltp.pipeline.start_vector`).
+so 2,000 nodes. `--project-start` sets `solver.project_multibody_start` (`mltp.strategy.stage.start_vector`).
 `--set KEY=VALUE` overrides a run setting as `mltp solve --set` does (an IPOPT option:
 `--set solver.ipopt_options.corrector_type=affine`), to compare it in the same hour against a run
 without it.
@@ -35,7 +35,9 @@ import yaml
 from mltp.config import load_run
 from mltp.ocp.collocation import collocation
 from mltp.ocp.warmstart import cold_trajectory
-from mltp.pipeline import _multibody, _stage, mesh_frames, setup_vector, solve_case
+from mltp.pipeline import build_multibody, setup_vector, solve_case
+from mltp.strategy.continuation import mesh_frames
+from mltp.strategy.stage import solve_stage
 from mltp.results.h5io import write_result
 from mltp.track.importers import import_bounds3d_csv, write_track_yaml
 
@@ -85,14 +87,14 @@ def _progress(stage: str, info) -> None:
 
 
 def _multipliers(attrs) -> str:
-    """The final mesh's start multipliers (see `mltp.pipeline.start_multipliers`)."""
+    """The final mesh's start multipliers (see `mltp.strategy.stage.start_multipliers`)."""
     if "start_multipliers" not in attrs:
         return ""
     return f" multipliers={attrs['start_multipliers']} multiplier_ratio={attrs['start_multiplier_ratio']:.3g}"
 
 
 def _ladder(attrs) -> str:
-    """The multibody's coarse meshes, as nodes:iterations (see `mltp.pipeline.multibody_start`)."""
+    """The multibody's coarse meshes, as nodes:iterations (see `mltp.strategy.continuation.multibody_start`)."""
     if "ladder_nodes" not in attrs:
         return ""
     steps = ",".join(f"{n}:{k}" for n, k in zip(attrs["ladder_nodes"], attrs["ladder_iterations"]))
@@ -147,12 +149,12 @@ def main() -> int:
                     write_result(args.results / f"{key}_aba.h5", result)
                 failed |= not result.converged
             if "cold" in starts:
-                aba = _multibody(run)
+                aba = build_multibody(run)
                 frames = mesh_frames(run)
                 col = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
                 t0 = time.perf_counter()
                 guess = cold_trajectory(aba, run.car, frames, col, run.settings.start.speed)
-                stage = _stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", _progress)
+                stage = solve_stage(aba, run.car, frames, run.settings, guess, setup_vector(run.car), "aba", _progress)
                 wall = time.perf_counter() - t0
                 evals = sum(stage.out.timings.get(f"nlp_{k}", 0.0) for k in EVALUATIONS)
                 print(f"BENCH model=aba track={run.ribbon.name} nodes={stage.tr.N + 1} variables="

@@ -22,7 +22,6 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import casadi as ca
 import h5py
 import numpy as np
 

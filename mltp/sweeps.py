@@ -36,7 +36,7 @@ from mltp import interrupt
 from mltp.atomic import replacing
 from mltp.config import InputError, LoadedRun, Problem, apply_overrides, load_run
 from mltp.config.errors import OVERRIDE_SOURCE
-from mltp.pipeline import CaseSolver, Guesses, Starts, models_solved
+from mltp.case_solver import CaseSolver, Guesses, Starts, models_solved
 from mltp.resources import check_memory
 from mltp.results.h5io import read_summary, read_trajectory, text, write_result
 from mltp.results.plots import SWEEP_SUMMARY_KEYS
@@ -197,8 +197,7 @@ class Frontier:
     distance to the point that worker just finished, then by plan order; it starts from that nearest
     solution. Before anything is solved, the workers start cold at the heads of `seeds` contiguous
     stretches of the snake order. Because any free worker takes any point, one slow point holds up one
-    worker only (fixed chains put it on a chain's critical path: measured on the 5 x 3 sweep at 151
-    nodes, one point took 23 of the sweep's 40 s). Points already done (files from an earlier run)
+    worker only, where fixed chains would put it on a chain's critical path. Points already done (files from an earlier run)
     serve as solved points through their files' trajectories.
     """
 

@@ -16,7 +16,8 @@ from mltp.config import load_run
 from mltp.ocp.collocation import collocation
 from mltp.ocp.transcription import collocation_roads
 from mltp.vehicle.model import ROAD_SIZE
-from mltp.pipeline import _multibody, mesh_frames, setup_vector
+from mltp.pipeline import build_multibody, setup_vector
+from mltp.strategy.continuation import mesh_frames
 from mltp.results.h5io import read_trajectory
 from mltp.vehicle import double_track
 from test_cli import DEMO, SHARED, invoke
@@ -99,7 +100,7 @@ def _mean_total_load(path, run, name: str) -> float:
     (weights b_j = integral of the Lagrange basis of point j over [0, 1])."""
     frames = mesh_frames(run)
     traj, _, col = read_trajectory(path, name)
-    model = _multibody(run) if name == "aba" else double_track.build(run.car)
+    model = build_multibody(run) if name == "aba" else double_track.build(run.car)
     N, d = frames.n_intervals, col.degree
     tau = col.tau[1:]
     b = np.array([np.polyval(np.polyint(np.polyfit(tau, np.eye(d)[j], d - 1)), 1.0) for j in range(d)])
@@ -136,7 +137,7 @@ def _local_defects(path, N: int) -> np.ndarray:
     frames = mesh_frames(run)
     traj, s, _ = read_trajectory(path, "aba")
     np.testing.assert_allclose(s, frames.s, atol=1e-9)
-    model, p = _multibody(run), setup_vector(run.car)
+    model, p = build_multibody(run), setup_vector(run.car)
     x, u, r = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu), ca.SX.sym("r", ROAD_SIZE)
     xdot = model.dynamics(x, ca.SX(0, 1), u, r, p)[0]
     f = ca.Function("f", [x, u, r], [xdot])
@@ -198,7 +199,7 @@ def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
 
 
 def test_ladder_nodes_halve_while_the_spacing_allows():
-    from mltp.pipeline import ladder_nodes
+    from mltp.strategy.continuation import ladder_nodes
 
     assert ladder_nodes(2000, 2000.0, 5.0) == [500, 1000, 2000]  # 4 m, 2 m, 1 m
     assert ladder_nodes(800, 2000.0, 5.0) == [400, 800]  # 5 m is within 5 m
@@ -213,7 +214,7 @@ def test_the_default_ladder_of_a_1_m_mesh_on_2_km_is_one_2_m_level():
     settings' default."""
     from mltp.config.schemas import Solver
     from mltp.ocp.settings import SolverSettings
-    from mltp.pipeline import ladder_nodes
+    from mltp.strategy.continuation import ladder_nodes
 
     default = SolverSettings().multibody_coarse_spacing
     assert Solver().multibody_coarse_spacing_m == default
@@ -228,7 +229,7 @@ def test_coarse_levels_stop_at_looser_tolerances_unless_the_user_set_them():
 
     from mltp.ocp.settings import RunSettings, SolverSettings
     from mltp.ocp.solver import ipopt_options
-    from mltp.pipeline import LEVEL_TOLERANCES, level_settings
+    from mltp.strategy.continuation import LEVEL_TOLERANCES, level_settings
 
     run = RunSettings()
     level = ipopt_options(level_settings(run).solver, "pushed")
@@ -279,7 +280,7 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
     ends where it started with its heading turned by one full turn (anticlockwise: +2 pi), and the
     optimum on a circle is the steady state (constant speed), near the double-track's lap time.
     (Here the primal warm start from the mapped double-track falls into IPOPT's restoration phase
-    and is stopped there (`PRIMAL_MAX_RESTO_ITER`) after 16 iterations; the cold retry of `_stage`
+    and is stopped there (`PRIMAL_MAX_RESTO_ITER`) after 16 iterations; the cold retry of `solve_stage`
     converges in 12, measured: 4.70295 against the double-track's 4.72818 s. Without the stop it
     spent 380 iterations, and ended in the steady or a non-steady optimum, 4.7134 s, depending on
     the rounding inside MUMPS's BLAS.)"""
@@ -298,7 +299,7 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
         names = [n.decode() if isinstance(n, bytes) else n for n in aba["states"].attrs["names"]]
         x = aba["states"][()]
         turn = np.where(np.array(names) == "yaw_gb", 2 * np.pi, 0.0)
-        scale = _multibody(load_run(config)).state_scale
+        scale = build_multibody(load_run(config)).state_scale
         assert np.abs((x[-1] - x[0] - turn) / scale).max() < 1e-6
         speed = aba["speed"][()]
         assert np.ptp(speed) < 0.01 * speed.mean()
@@ -348,7 +349,7 @@ def test_energy_audit_of_the_open_sector(aba_results):
 
 def test_failed_primal_warm_start_is_retried_once_with_the_cold_options():
     from mltp.ocp.solver import SolverOutput
-    from mltp.pipeline import _solve_or_retry_cold
+    from mltp.strategy.stage import solve_or_retry_cold
 
     def fake(first_status):
         calls = []
@@ -360,15 +361,15 @@ def test_failed_primal_warm_start_is_retried_once_with_the_cold_options():
         return solve_once, calls
 
     solve_once, calls = fake("Infeasible_Problem_Detected")
-    out, first = _solve_or_retry_cold(solve_once, True)
+    out, first = solve_or_retry_cold(solve_once, True)
     assert calls == [True, False] and out.converged and out.iterations == 43
     assert first == ("Infeasible_Problem_Detected", 30)
     for status in ("converged", "Maximum_WallTime_Exceeded", "Solved_To_Acceptable_Level"):
         solve_once, calls = fake(status)
-        out, first = _solve_or_retry_cold(solve_once, True)
+        out, first = solve_or_retry_cold(solve_once, True)
         assert calls == [True] and first is None and out.iterations == 30
     solve_once, calls = fake("Infeasible_Problem_Detected")
-    out, first = _solve_or_retry_cold(solve_once, False)  # a cold solve is not retried
+    out, first = solve_or_retry_cold(solve_once, False)  # a cold solve is not retried
     assert calls == [False] and first is None
 
 

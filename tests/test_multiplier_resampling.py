@@ -1,5 +1,5 @@
 """Multipliers carried from one mesh to another (`mltp.ocp.warmstart.resample_multipliers`) and the
-dual warm start built on them (`mltp.pipeline.start_multipliers`)."""
+dual warm start built on them (`mltp.strategy.stage.start_multipliers`)."""
 from __future__ import annotations
 
 import dataclasses
@@ -14,7 +14,7 @@ from mltp.ocp.settings import MeshSettings, ObjectiveSettings, StartSettings
 from mltp.ocp.solver import Solver
 from mltp.ocp.transcription import transcribe
 from mltp.ocp.warmstart import cold_trajectory, resample, resample_multipliers
-from mltp.pipeline import StageOutput, start_multipliers
+from mltp.strategy.stage import StageOutput, start_multipliers
 from mltp.vehicle import double_track
 
 V0 = 12.0
@@ -115,7 +115,7 @@ def test_levels_are_placed_in_equal_double_track_times():
     from types import SimpleNamespace
 
     from mltp.config import load_run
-    from mltp.pipeline import level_frames, mesh_frames
+    from mltp.strategy.continuation import level_frames, mesh_frames
     curved = load_run(ROOT / "configs" / "demo.yaml")
     frames = mesh_frames(curved)
     traj = SimpleNamespace(h=np.diff(frames.s) / 20.0)

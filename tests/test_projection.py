@@ -16,7 +16,9 @@ from mltp.ocp.collocation import collocation
 from mltp.ocp.projection import project_states, subsystem_indices
 from mltp.ocp.solver import Solver
 from mltp.ocp.warmstart import cold_trajectory
-from mltp.pipeline import _mapped, _multibody, _transcribe, mesh_frames, setup_vector, start_vector
+from mltp.pipeline import build_multibody, setup_vector
+from mltp.strategy.continuation import mapped_start, mesh_frames
+from mltp.strategy.stage import start_vector, transcribe_stage
 from mltp.vehicle import double_track
 
 
@@ -43,10 +45,10 @@ def _residuals(tr, w, p):
 
 def test_projected_start_solves_the_vertical_collocation_equations_and_keeps_everything_else(case):
     run, frames = case
-    dt, aba = double_track.build(run.car), _multibody(run)
+    dt, aba = double_track.build(run.car), build_multibody(run)
     col = collocation("radau", 3)
-    guess = _mapped(cold_trajectory(dt, run.car, frames, col, 15.0), frames, dt, aba, run.car, col, run.settings)
-    tr = _transcribe(aba, run.car, frames, run.settings)
+    guess = mapped_start(cold_trajectory(dt, run.car, frames, col, 15.0), frames, dt, aba, run.car, col, run.settings)
+    tr = transcribe_stage(aba, run.car, frames, run.settings)
     p = setup_vector(run.car)
     solver = Solver(tr, dataclasses.replace(TEST_SOLVER, project_start=True))
     w0 = tr.pack(guess)
@@ -75,9 +77,9 @@ def test_projected_start_solves_the_vertical_collocation_equations_and_keeps_eve
 
 def test_subsystem_of_a_legendre_mesh_includes_the_continuity_rows(case):
     run, frames = case
-    aba = _multibody(run)
+    aba = build_multibody(run)
     settings = dataclasses.replace(run.settings, mesh=dataclasses.replace(run.settings.mesh, scheme="legendre"))
-    tr = _transcribe(aba, run.car, frames, settings)
+    tr = transcribe_stage(aba, run.car, frames, settings)
     rows, cols = subsystem_indices(tr, aba.vertical_states)
     n = len(aba.vertical_states)
     assert len(rows) == len(cols) == tr.N * 4 * n

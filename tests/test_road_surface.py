@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from mltp.config import load_run
-from mltp.pipeline import mesh_frames
+from mltp.strategy.continuation import mesh_frames
 from mltp.spatial import SE3
 from mltp.spatial.so3 import rot_zyx
 from mltp.track.surface import PATCH_DEGREE, surface_patches, tangent_patches
@@ -65,9 +65,9 @@ def test_a_tangent_patch_is_the_frame_plane(hill_frames):
     for k in rng.integers(1, hill_frames.n_intervals, 5):
         R, hub, _ = _wheel(rng, hill_frames, k)
         V = rng.normal(size=6)
-        a = tyre_contact(TYRE, SE3(ca.DM(R), ca.DM(hub)), ca.DM(V), 60.0, RoadPatch(ca.DM(patches[k])))
+        a = tyre_contact(TYRE, SE3(ca.DM(R), ca.DM(hub)), ca.DM(V), 60.0, RoadPatch(ca.DM(patches[k])), left=True)
         b = tyre_contact(TYRE, SE3(ca.DM(R), ca.DM(hub)), ca.DM(V), 60.0,
-                         RoadPlane(ca.DM(hill_frames.origin[k]), ca.DM(hill_frames.rotation[k][:, 2])))
+                         RoadPlane(ca.DM(hill_frames.origin[k]), ca.DM(hill_frames.rotation[k][:, 2])), left=True)
         assert np.allclose(np.asarray(ca.DM(a.W_h)), np.asarray(ca.DM(b.W_h)), rtol=1e-10, atol=1e-8)
 
 
@@ -90,7 +90,7 @@ def test_the_contact_is_fixed_in_space_and_does_no_work(hill_frames):
         hub_t = ca.DM(hub) + t * ca.DM(R) @ ca.DM(V[0:3])
         deflections = []
         for patch in patches:
-            out = tyre_contact(TYRE, SE3(R_t, hub_t), ca.DM(V), 60.0, RoadPatch(ca.DM(patch)))
+            out = tyre_contact(TYRE, SE3(R_t, hub_t), ca.DM(V), 60.0, RoadPatch(ca.DM(patch)), left=True)
             f = ca.Function("f", [t], [out.deflection, ca.jacobian(out.deflection, t), out.deflection_rate])
             d, d_true, d_dot = (float(v) for v in f(0.0))
             deflections.append(d)

@@ -199,7 +199,7 @@ def test_multibody_sweep_warm_starts_each_point_and_writes_both_models(tmp_path)
     steps: standalone, brake balance 0.62 lands at 9.348 s while the sweep from 0.60 reaches 8.868 s;
     aero balance 0.40 lands at 9.907 s, 0.45 at 8.868 s, and a sweep 0.40 -> 0.45 at 10.000 s.)"""
     from mltp.config import load_run
-    from mltp.pipeline import CaseSolver
+    from mltp.case_solver import CaseSolver
 
     axes = [parse_axis("car.brakes.balance=0.60,0.62")]
     result = run_sweep(DEMO, axes, tmp_path, model="aba", base_overrides=SMALL, plot=False)

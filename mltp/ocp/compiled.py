@@ -1,9 +1,9 @@
 """Ahead-of-time compilation of the small per-block Functions, with a disk cache.
 
 The block residuals, Jacobians and Hessians (`mltp.ocp.derivatives`) are generated as C by casadi,
-compiled once with the system C compiler and loaded with `casadi.external`; evaluated over a
-1,500-interval mesh the derivatives run about 4x faster than casadi's SX virtual machine, the
-multibody's residuals over Panorama's 1 m mesh 6x (0.03 against 0.20 s). The shared object is cached under
+compiled once with the system C compiler and loaded with `casadi.external`, because compiled
+code evaluates them several times faster than casadi's SX virtual machine (docs/performance.md,
+`mltp/ocp/compiled.py`). The shared object is cached under
 `$MLTP_CACHE` (default `~/.cache/mltp`) by the SHA-256 of the generated source, the flags and the
 host CPU, so the compile cost (seconds for the double-track, 1-2 minutes for the multibody's
 collocation-point Hessian) is paid once per car and model. Without a C compiler the SX Function is
@@ -22,9 +22,8 @@ from pathlib import Path
 
 import casadi as ca
 
-#: -O2 for the host's instruction set (FMA, AVX): the multibody's collocation-point Hessian, mapped
-#: over the 6,057 points of the 1 m hill-climb mesh on 2 threads, took 822 ms per evaluation against
-#: 1,430 ms at -O1 (medians of 5, one run), for a compile of 90 s against 43 s; -O3 was no faster.
+#: -O2 for the host's instruction set (FMA, AVX): the fastest evaluation for a compile time that is
+#: paid once per car (against -O1 and -O3: docs/performance.md, `mltp/ocp/compiled.py`)
 HOST_FLAGS = ("-O2", "-march=native")
 #: for a compiler that cannot name the host's CPU (the probe below fails)
 PORTABLE_FLAGS = ("-O1",)

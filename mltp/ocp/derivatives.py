@@ -13,8 +13,8 @@ scatters the nonzeros into the global sparse pattern (upper triangle for H). The
 casadi's automatic derivatives (tested) but build in a second for the paper-sized problem, because
 no colouring of the whole NLP is needed. The residuals themselves are assembled the same way,
 g = a(w) + sum_b E_b r_b(v_b) with a the transcription's affine part, so that the blocks r_b can be
-compiled too: the virtual machine's g took 0.20 s per evaluation of Panorama's 1 m multibody, about
-a fifth of IPOPT's function time, and every Jacobian evaluation computes g as well.
+compiled too: g is evaluated with every Jacobian, and casadi's virtual machine made it a sizeable
+share of IPOPT's function time (docs/performance.md, `mltp/ocp/compiled.py`).
 """
 from __future__ import annotations
 

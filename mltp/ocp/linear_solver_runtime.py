@@ -7,14 +7,10 @@
 - casadi's own OpenBLAS (which MUMPS calls; numpy has its own) runs on one thread. The fronts of
   the collocation KKT matrices are a few hundred rows, too small for a second thread to pay.
 - MUMPS's dense kernels run on scipy's OpenBLAS, built for this CPU, instead of casadi's, built
-  for CORE2 (`mltp.ocp.mumps_blas`; the KKT solves of the hill-climb's 1 m multibody about 19 %
-  faster).
+  for CORE2 (`mltp.ocp.mumps_blas`).
 
-Measured on that problem (10 IPOPT iterations from the 2 m level's solution, 2 cores, three runs
-each, medians): KKT wall 17.6 s unchanged, 14.2 s with the malloc setting, 12.5 s with both; the
-peak memory stayed at 1.7 GB. The whole `benchmarks/bench_aba.py --tracks panorama`: 201 and 216 s
-against 216 and 238 s (double-track 35-38 s against 46-49 s, system time 12 s against 86-88 s).
-One thread changes the order of the sums inside MUMPS, hence the last bits of every iterate: a
+Each setting shortens the KKT solves without raising the peak memory (docs/performance.md,
+`mltp/ocp/linear_solver_runtime.py`). One thread changes the order of the sums inside MUMPS, hence the last bits of every iterate: a
 solve whose path is that sensitive (the closed skidpad lap of the multibody before the restoration
 stop of `mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) may end elsewhere.
 

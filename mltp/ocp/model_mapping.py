@@ -19,8 +19,8 @@ rates, by finite differences in time over the points) to the twist and repeats t
 dampers loaded. All points are solved at once (casadi's map on two threads), the first pass from the
 static equilibrium of the start, the second from the first pass's solution; a point whose Newton
 solve fails is solved again from the point before it, and keeps that point's equilibrium when it
-fails again (Panorama's 2 m level, 3,001 points: 5.1 s against 10.4 s point after point, the same
-trajectory to 2e-9). Radau only (its last collocation point is the next node); other schemes get
+fails again (all points at once is about twice as fast as point after point, for the same
+trajectory: docs/performance.md, `mltp/ocp/model_mapping.py`). Radau only (its last collocation point is the next node); other schemes get
 the static mapping.
 
 `balance=False` is the former static mapping: the ABA's own centre-line guess at the double-track's

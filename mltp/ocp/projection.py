@@ -13,14 +13,10 @@ subsystem that is an implicit (Radau) integration of the vertical dynamics under
 motion, solved for all intervals at once by Newton's method on the exact Jacobian rows, with a
 Levenberg-Marquardt safeguard (`project_states`).
 
-Why the safeguard: on the hill-climb's 1 m mesh, started from its 2 m solution resampled, the damped
-Newton method alone (the step halved up to 8 times until the residual fell) stopped at once. The
-start's largest residual, 995, sits in the suspension-rate and roll-rate rows at s = 1194-1210 m;
-there Newton's step was 9.5e3 in scaled units, alternating in sign from point to point, and no
-fraction of it down to 1/256 lowered the residual, so IPOPT started from the unprojected point and
-took 87 iterations (243 s). Levenberg-Marquardt then took 15 iterations (20-23 s) to 1e-8, leaving
-8.0 as the start's largest residual, and IPOPT took 38 iterations (98 s) to the same objective
-(50.142945; `/tmp` scripts, one run each, on a machine where the hill-climb's 2 m level takes 51).
+The safeguard is there because a resampled start can put the damped Newton step far outside its
+region of validity (a sign-alternating step in the suspension-rate rows that no step fraction
+makes a descent): Levenberg-Marquardt still reaches the residual's minimum (docs/performance.md,
+`mltp/ocp/projection.py`).
 """
 from __future__ import annotations
 

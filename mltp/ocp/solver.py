@@ -99,7 +99,7 @@ STARTS = ("cold", "warm", "primal", "pushed")
 #: How far the "pushed" start is pushed into its bounds, for primal and dual variables alike (IPOPT's
 #: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP: the
 #: double-track's fine mesh from its continuation mesh, and the multibody's coarse levels
-#: (`mltp.pipeline.multibody_start`). At the primal start's 1e-6 their first iterations crawl, the
+#: (`mltp.strategy.continuation.multibody_start`). At the primal start's 1e-6 their first iterations crawl, the
 #: steps cut by the fraction-to-the-boundary rule at variables that sit 1e-6 from their bounds.
 #: The multibody's fine mesh keeps the primal start's 1e-6: pushed, a start resampled from the last
 #: level is thrown far from the optimum in the first step. The value 1e-2 and both uses were chosen
@@ -108,7 +108,7 @@ PUSHED_BOUND_PUSH = 1e-2
 
 #: A primal start that falls into IPOPT's restoration phase has left its neighbourhood, and where
 #: the restoration leads can depend on the rounding inside MUMPS's BLAS; after this many successive
-#: restoration iterations the solve stops, for the cold retry (`mltp.pipeline._solve_or_retry_cold`),
+#: restoration iterations the solve stops, for the cold retry (`mltp.strategy.stage.solve_or_retry_cold`),
 #: which reaches the optimum reproducibly (see docs/performance.md).
 PRIMAL_MAX_RESTO_ITER = 10
 

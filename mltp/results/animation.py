@@ -25,8 +25,7 @@ from matplotlib.patches import Polygon
 
 from mltp.atomic import replacing
 from mltp.results.h5io import text
-from mltp.results.plots import DPI, STYLE, _track_geometry
-from mltp.track.ribbon import euler_zyx_to_rotation
+from mltp.results.plots import DPI, STYLE, racing_line, track_geometry
 
 #: roll and pitch drawn this many times larger in the attitude inset
 ATTITUDE_GAIN = 5.0
@@ -59,14 +58,8 @@ def read_motion(path: str | Path, model: str) -> Motion:
         car = yaml.safe_load(text(f.attrs["config_yaml"]))["car"]
         track = f["track"]
         s_track, yaw_track = track["s"][()], np.unwrap(track["euler_zyx"][:, 0])
-        s, n = g["s"][()], g["n"][()]
-        if "line" in g:
-            xy = g["line"][:, :2]
-        else:
-            geometry = _track_geometry(f)
-            centre = np.array([np.interp(s, geometry.s, geometry.centre[:, i]) for i in range(2)]).T
-            y_s = euler_zyx_to_rotation(track["euler_zyx"][()])[:, :2, 1]
-            xy = centre + n[:, None] * np.array([np.interp(s, s_track, y_s[:, i]) for i in range(2)]).T
+        s = g["s"][()]
+        xy = racing_line(g, track_geometry(f))[:, :2]
         if "yaw_gb" in names:
             heading = states[:, names.index("yaw_gb")]
             # relative to the road: the frame's pitch and roll subtracted (exact when the car
@@ -114,7 +107,7 @@ def render(path: str | Path, model: str, out: str | Path, *, fps: float = 20.0, 
         raise ValueError(f"{out}: writing mp4 needs ffmpeg on the PATH; write a .gif instead")
     motion = read_motion(path, model)
     with h5py.File(path, "r") as f:
-        track = _track_geometry(f)
+        track = track_geometry(f)
     times = frame_times(motion, fps, playback)
     x, y = (np.interp(times, motion.t, motion.xy[:, i]) for i in range(2))
     heading, speed = np.interp(times, motion.t, motion.heading), np.interp(times, motion.t, motion.speed)

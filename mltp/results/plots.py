@@ -95,13 +95,24 @@ class Run:
     deflection: np.ndarray | None = None  # (N+1, 4) tyre radial deflections [m] (multibody only)
 
 
-def _track_geometry(f: h5py.File) -> TrackGeometry:
+def track_geometry(f: h5py.File) -> TrackGeometry:
     g = f["track"]
     origin = g["origin"][()]
     y_s = euler_zyx_to_rotation(g["euler_zyx"][()])[:, :, 1]
     return TrackGeometry(name=text(g.attrs["name"]), s=g["s"][()], centre=origin,
                          left=origin + g["width_left"][()][:, None] * y_s,
                          right=origin - g["width_right"][()][:, None] * y_s, y_s=y_s)
+
+
+def racing_line(g: h5py.Group, track: TrackGeometry) -> np.ndarray:
+    """The racing line of a model group in {G} [m], (K, 3): its stored /line (the road point under
+    the CoM), or for files without one the centre line offset by n along the lateral axis y_s."""
+    if "line" in g:
+        return g["line"][()]
+    s, n = g["s"][()], g["n"][()]
+    origin = np.array([np.interp(s, track.s, track.centre[:, i]) for i in range(3)]).T
+    y_s = np.array([np.interp(s, track.s, track.y_s[:, i]) for i in range(3)]).T
+    return origin + n[:, None] * y_s
 
 
 def _car_name(f: h5py.File) -> str:
@@ -148,7 +159,7 @@ def read_runs(files: list[Path], labels: list[str] | None = None) -> tuple[list[
     geometry: TrackGeometry | None = None
     for path, name in zip(files, names):
         with h5py.File(path, "r") as f:
-            track = _track_geometry(f)
+            track = track_geometry(f)
             if geometry is None or len(track.s) > len(geometry.s):
                 geometry = track
             car = _car_name(f)
@@ -159,8 +170,6 @@ def read_runs(files: list[Path], labels: list[str] | None = None) -> tuple[list[
                 g = f[model]
                 s = g["s"][()]
                 n = g["n"][()]
-                origin = np.array([np.interp(s, track.s, track.centre[:, i]) for i in range(3)]).T
-                y_s = np.array([np.interp(s, track.s, track.y_s[:, i]) for i in range(3)]).T
                 extra = g.get("extra")
                 lap = float(g.attrs["lap_time_s"])
                 parts = [name] if name else []
@@ -170,7 +179,7 @@ def read_runs(files: list[Path], labels: list[str] | None = None) -> tuple[list[
                     label=f"{' '.join(parts)}: {lap:.3f} s", model=model, file=path, track=track.name, car=car,
                     lap_time=lap, s=s, t=g["t"][()], n=n, speed=g["speed"][()], vx=g["vx"][()],
                     vy=g["vy"][()], yaw_rate=g["yaw_rate"][()], torque=g["controls/torque"][()],
-                    steer=g["controls/steer"][()], fz=g["tyres/Fz"][()], xy=(origin + n[:, None] * y_s)[:, :2],
+                    steer=g["controls/steer"][()], fz=g["tyres/Fz"][()], xy=racing_line(g, track)[:, :2],
                     ax=extra["ax"][()] if extra is not None and "ax" in extra else None,
                     ay=extra["ay"][()] if extra is not None and "ay" in extra else None,
                     fx=_wheel_channels(extra, "Fx") if extra is not None else None,
