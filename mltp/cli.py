@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 from typing import Optional
 
+import numpy as np
 import typer
 from rich.console import Console
 from rich.live import Live
@@ -28,6 +29,8 @@ track_app = typer.Typer(no_args_is_help=True, help="Track files: import public d
 app.add_typer(track_app, name="track")
 check_app = typer.Typer(no_args_is_help=True, help="Physics checks of a solved result.")
 app.add_typer(check_app, name="check")
+tyre_app = typer.Typer(no_args_is_help=True, help="Tyre models (.tir property files or a car's tyre): curves, plot.")
+app.add_typer(tyre_app, name="tyre")
 out = Console()
 err = Console(stderr=True)
 
@@ -528,6 +531,87 @@ def export(
 
 #: the most nodes `track show` marks (a 1 m mesh of 100 km)
 TRACK_SHOW_MAX_NODES = 100_000
+#: values per axis and rows of `mltp tyre curves`
+TYRE_GRID_MAX = 10_000
+TYRE_ROWS_MAX = 2_000_000
+
+
+def _tyre(source: Path):
+    from mltp.config import load_tyre
+
+    if not source.is_file():
+        _fail_input(InputError([Problem(source=str(source), key="", expected="an existing .tir or car YAML file")]))
+    try:
+        return load_tyre(source)
+    except InputError as e:
+        _fail_input(e)
+
+
+def _numbers(text: str, option: str, default: tuple[float, ...]) -> tuple[float, ...]:
+    """A comma-separated list of numbers, or a:b:n (n values from a to b)."""
+    if not text:
+        return default
+    try:
+        if ":" in text:
+            a, b, n = text.split(":")
+            if int(n) < 1 or int(n) > TYRE_GRID_MAX:
+                raise ValueError
+            return tuple(float(v) for v in np.linspace(float(a), float(b), int(n)))
+        values = tuple(float(v) for v in text.split(","))
+        if not values or len(values) > TYRE_GRID_MAX or not all(np.isfinite(values)):
+            raise ValueError
+        return values
+    except ValueError:
+        _fail_input(InputError([Problem(source=option, key="", value=text,
+                                        expected=f"numbers v1,v2,... or a:b:n (at most {TYRE_GRID_MAX} values)")]))
+
+
+@tyre_app.command("curves")
+def tyre_curves(
+    source: Path = typer.Argument(..., help=".tir property file, or a car YAML"),
+    output: Path = typer.Option(..., "--out", help="CSV to write"),
+    loads: str = typer.Option("", "--loads", help="vertical loads [N] (default 0.25, 0.5, 1, 1.5, 2 x Fz0)"),
+    cambers: str = typer.Option("", "--cambers", help="cambers [rad] (default -4, -2, 0, 2 deg)"),
+    slip_ratios: str = typer.Option("", "--slip-ratios", help="slip ratios (default -0.3:0.3:25)"),
+    slip_angles: str = typer.Option("", "--slip-angles", help="slip angles [rad] (default -12 to 12 deg, 25)"),
+) -> None:
+    """Force curves on a grid of loads, cambers, slip ratios and slip angles, every slip ratio with
+    every slip angle (combined slip); columns fz_N, camber_rad, slip_ratio, slip_angle_rad, fx_N, fy_N
+    with tan(slip angle) = -v_sy / |v_cx| (Pacejka's convention, whatever the file's)."""
+    from mltp.vehicle.tyre_curves import COLUMNS, Grid, curves, default_grid
+
+    mf = _tyre(source)
+    base = default_grid(mf)
+    grid = Grid(_numbers(loads, "--loads", base.loads), _numbers(cambers, "--cambers", base.cambers),
+                _numbers(slip_ratios, "--slip-ratios", base.slip_ratios),
+                _numbers(slip_angles, "--slip-angles", base.slip_angles))
+    if min(grid.loads) <= 0:
+        _fail_input(InputError([Problem(source="--loads", key="", value=loads, expected="positive loads [N]")]))
+    size = len(grid.loads) * len(grid.cambers) * len(grid.slip_ratios) * len(grid.slip_angles)
+    if size > TYRE_ROWS_MAX:
+        _fail_input(InputError([Problem(source="--loads, --cambers, --slip-ratios, --slip-angles", key="", value=size,
+                                        expected=f"a grid of at most {TYRE_ROWS_MAX:,} rows")]))
+    _writable_file(output, "--out")
+    rows = curves(mf, grid)
+    with replacing(output, suffix=".csv") as tmp:
+        np.savetxt(tmp, rows, delimiter=",", header=",".join(COLUMNS), comments="", fmt="%.10g")
+    out.print(f"{output}: {len(rows):,} rows", markup=False)
+
+
+@tyre_app.command("plot")
+def tyre_plot(
+    source: Path = typer.Argument(..., help=".tir property file, or a car YAML"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="PNG to write (default SOURCE.png)"),
+) -> None:
+    """Pure lateral and longitudinal force against slip at several loads, camber's effect, and the
+    combined-slip envelope at the nominal load."""
+    from mltp.results.tyre_plots import plot_tyre
+
+    mf = _tyre(source)
+    target = output or source.with_suffix(".png")
+    _writable_file(target, "-o")
+    label = f"{source.name}: MF {mf.version[0]}.{mf.version[1]}, F_z0 = {mf.Fz0:,.0f} N"
+    out.print(str(plot_tyre(mf, label, target)), markup=False)
 
 
 @track_app.command("show")

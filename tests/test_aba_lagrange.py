@@ -8,7 +8,6 @@ suspension forces, the ABA's accelerations satisfy d/dt dT/dq_dot - dT/dq + dU/d
 """
 from __future__ import annotations
 
-from dataclasses import fields
 
 import casadi as ca
 import numpy as np
@@ -161,7 +160,9 @@ def test_lagrange_check_detects_a_wrong_acceleration():
 
 
 def car_params(**overrides) -> CarParams:
-    mf = MagicFormula(**{f.name: 1.0 for f in fields(MagicFormula)})
+    mf = MagicFormula(**{name: 1.0 for name in ("Fz0", "pCx1", "pDx1", "pDx2", "pDx3", "pEx1", "pKx1", "pKx3", "pCy1",
+                                                 "pDy1", "pDy2", "pDy3", "pEy1", "pKy1", "pKy2", "pVy3", "rBx1", "rBx2",
+                                                 "rCx1", "rBy1", "rBy2", "rCy1")})
     values = dict(
         name="test", mass=300.0, inertia_xx=50.0, inertia_yy=120.0, inertia_zz=140.0,
         cog_height=0.30, wheelbase=1.60, a=0.85, track_front=1.22, track_rear=1.18,

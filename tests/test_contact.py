@@ -17,7 +17,7 @@ TYRE = TyreContact(MF, radial_stiffness=1e5, radial_damping=0.0, unloaded_radius
 
 
 def evaluate(t, R, c, V_h, omega, origin=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0)):
-    out = tyre_contact(t, SE3(ca.DM(R), ca.DM(c)), ca.DM(V_h), omega, RoadPlane(ca.DM(origin), ca.DM(normal)))
+    out = tyre_contact(t, SE3(ca.DM(R), ca.DM(c)), ca.DM(V_h), omega, RoadPlane(ca.DM(origin), ca.DM(normal)), left=True)
     return {k: np.asarray(ca.DM(getattr(out, k))).ravel() for k in out.__dataclass_fields__}
 
 

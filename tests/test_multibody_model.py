@@ -210,7 +210,7 @@ def test_energy_conservation_without_dissipation(car_and_suspension):
 
     def W_we(kin):
         for k, c in enumerate(kin.corners):
-            contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], RoadPlane(ca.DM.zeros(3), ca.DM([0, 0, 1]))))
+            contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], RoadPlane(ca.DM.zeros(3), ca.DM([0, 0, 1])), left=k % 2 == 0))
         return ca.horzcat(*[c.W_h for c in contacts])
 
     x_dot = aba(tree, x, delta, 0.0, 0.0, tau, ca.DM.zeros(6), ca.DM.zeros(6, 4), W_we)

@@ -65,8 +65,9 @@ def test_pure_longitudinal_hand_values():
 
 def test_pure_lateral_hand_values():
     a_peak = math.tan(math.pi / (2 * 1.3)) / BY
-    assert f(tyre.pure_lateral(SIMPLE, FZ, a_peak, 0.0)) == pytest.approx(1000.0, rel=1e-12)
-    assert f(tyre.pure_lateral(SIMPLE, FZ, 1.0 / BY, 0.0)) == pytest.approx(1000.0 * math.sin(1.3 * math.pi / 4),
+    # the formulas take tan(alpha) (4.E3)
+    assert f(tyre.pure_lateral(SIMPLE, FZ, math.atan(a_peak), 0.0)) == pytest.approx(1000.0, rel=1e-12)
+    assert f(tyre.pure_lateral(SIMPLE, FZ, math.atan(1.0 / BY), 0.0)) == pytest.approx(1000.0 * math.sin(1.3 * math.pi / 4),
                                                                            rel=1e-12)
     da = 1e-6
     slope = (f(tyre.pure_lateral(SIMPLE, FZ, da, 0.0)) - f(tyre.pure_lateral(SIMPLE, FZ, -da, 0.0))) / (2 * da)
@@ -100,7 +101,8 @@ def test_camber_thrust_sign_and_mirror():
     assert f(tyre.pure_lateral(mf, FZ, 0.0, -gamma)) < 0
     # camber lowers the peak: mu_y (1 - pDy3 gamma^2)
     a_peak = math.tan(math.pi / (2 * 1.3)) / BY
-    peak = max(f(tyre.pure_lateral(replace(mf, pVy3=0.0), FZ, a, gamma)) for a in np.linspace(0.5, 1.5, 201) * a_peak)
+    peak = max(f(tyre.pure_lateral(replace(mf, pVy3=0.0), FZ, math.atan(a), gamma))
+               for a in np.linspace(0.5, 1.5, 201) * a_peak)
     assert peak == pytest.approx(1000.0 * (1 - 3.0 * gamma**2), rel=1e-4)
     # mirror image: Fy(-alpha, -gamma) = -Fy(alpha, gamma)
     a = np.linspace(-0.3, 0.3, 13)
@@ -121,8 +123,8 @@ def test_combined_slip_reduces_both_forces(car):
         # no reduction in pure slip
         np.testing.assert_allclose(fx[:, 30], fx0[:, 30], rtol=1e-12)
         np.testing.assert_allclose(fy[40, :], fy0[40, :], rtol=1e-12)
-    # hand value of the weight: rBx2 = 0, rCx1 = 1: G_xa = cos(atan(rBx1 alpha)); at alpha = 0.1: cos(pi/4)
-    g_xa, g_yk = tyre.combined_weights(SIMPLE, 0.3, 0.1)
+    # hand value of the weight: rBx2 = 0, rCx1 = 1: G_xa = cos(atan(rBx1 tan(alpha))); at tan(alpha) = 0.1: cos(pi/4)
+    g_xa, g_yk = tyre.combined_weights(SIMPLE, FZ, 0.3, math.atan(0.1), 0.0)
     assert f(g_xa) == pytest.approx(1 / math.sqrt(2), rel=1e-12)
     assert f(g_yk) == pytest.approx(math.cos(math.atan(3.0)), rel=1e-12)
 

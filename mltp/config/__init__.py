@@ -2,7 +2,7 @@
 building the physics objects from them (physics never imports pydantic; only this package does)."""
 from mltp.config.build import build_car, build_ribbon, build_settings
 from mltp.config.errors import InputError, Problem
-from mltp.config.loader import LoadedRun, load_car, load_run, load_track, read_car_file, read_track_file
+from mltp.config.loader import LoadedRun, load_car, load_run, load_track, load_tyre, read_car_file, read_track_file
 from mltp.config.overrides import apply_overrides, parse_override
 from mltp.config.schema_export import json_schema
 from mltp.config.schemas import CarFile, RunFile, TrackFile
@@ -22,6 +22,7 @@ __all__ = [
     "load_car",
     "load_run",
     "load_track",
+    "load_tyre",
     "parse_override",
     "read_car_file",
     "read_track_file",

@@ -11,9 +11,10 @@ from pathlib import Path
 import numpy as np
 
 from mltp.config.errors import InputError, Problem
-from mltp.config.schemas import CarFile, Hardpoints, RunBody, Suspension, TrackFile
+from mltp.config.schemas import CarFile, Hardpoints, RunBody, Suspension, TrackFile, Tyre
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, RunSettings, SolverSettings, StartSettings
 from mltp.track.ribbon import Ribbon, TrackError
+from mltp.config.tir import read_tir
 from mltp.vehicle.params import CarParams, MagicFormula
 from mltp.vehicle.suspension import DoubleWishboneHardpoints, SuspensionSetup
 
@@ -50,13 +51,17 @@ def build_car(car: CarFile) -> CarParams:
         max_drive_torque=car.powertrain.max_torque_Nm,
         max_power=car.powertrain.max_power_W,
         slip_control=car.powertrain.slip_control,
-        tyre=MagicFormula(
-            Fz0=tyre.Fz0_N,
-            **tyre.longitudinal.model_dump(),
-            **tyre.lateral.model_dump(),
-            **tyre.combined.model_dump(),
-        ),
+        tyre=build_tyre(tyre),
     )
+
+
+def build_tyre(tyre: Tyre) -> MagicFormula:
+    """The Magic Formula of a car file's tyre: its .tir file (a path made absolute by the loader,
+    `mltp.config.loader.resolve_tyre_file`), or its coefficient blocks as MF 5.2."""
+    if tyre.tir is not None:
+        return read_tir(tyre.tir, tyre.inflation_pressure_Pa)
+    return MagicFormula(Fz0=tyre.Fz0_N, version="52", **tyre.longitudinal.model_dump(), **tyre.lateral.model_dump(),
+                        **tyre.combined.model_dump())
 
 
 def build_suspension(car: CarFile) -> SuspensionSetup | None:

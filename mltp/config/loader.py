@@ -24,10 +24,11 @@ from mltp.config.build import build_car, build_ribbon, build_settings
 from mltp.config.errors import NOTHING, OVERRIDE_SOURCE, InputError, Problem
 from mltp.config.overrides import apply_overrides_collecting, parse_override
 from mltp.config.schemas import CarFile, RunBody, RunFile, TrackFile
+from mltp.config.tir import read_tir
 from mltp.config.yamlfile import KeyPath, YamlDocument, dotted, read_yaml
 from mltp.ocp.settings import RunSettings
 from mltp.track.ribbon import Ribbon
-from mltp.vehicle.params import CarParams
+from mltp.vehicle.params import CarParams, MagicFormula
 
 Override = str | tuple[str, Any]  # "KEY=VALUE" as typed, or an already parsed (key, value)
 
@@ -52,7 +53,30 @@ class LoadedRun:
 
 def read_car_file(path: str | Path) -> CarFile:
     document = read_yaml(path)
-    return _validated(CarFile, document.data, _file_locator(document))
+    car = _validated(CarFile, document.data, _file_locator(document))
+    return resolve_tyre_file(car, Path(path).parent, document.label, document.line_of(("tyre", "tir")))
+
+
+def resolve_tyre_file(car: CarFile, base: Path, label: str, line: int | None) -> CarFile:
+    """The car with its `tyre.tir` path made absolute (relative to `base`, the car file's folder);
+    InputError when there is no such file."""
+    if car.tyre.tir is None:
+        return car
+    path = Path(os.path.normpath(base / car.tyre.tir))
+    if not path.is_file():
+        raise InputError([Problem(label, "tyre.tir", f"the path of a .tir file, relative to this file ({path} not "
+                                  "found)", line=line, value=car.tyre.tir)])
+    return car.model_copy(update={"tyre": car.tyre.model_copy(update={"tir": str(path.resolve())})})
+
+
+def load_tyre(path: str | Path) -> MagicFormula:
+    """The Magic Formula of a .tir property file, or of a car YAML's tyre."""
+    path = Path(path)
+    if path.suffix.lower() == ".tir":
+        if not path.is_file():
+            raise InputError([Problem(str(path), "", "an existing .tir file")])
+        return read_tir(path)
+    return load_car(path).tyre
 
 
 def read_track_file(path: str | Path) -> TrackFile:
@@ -128,7 +152,10 @@ def load_run(path: str | Path, overrides: Sequence[Override] = ()) -> LoadedRun:
     if problems:
         raise InputError(problems)
 
-    car_file: CarFile = validated["car"]
+    car_doc, car_prefix = part_docs["car"]
+    car_base = car_doc.path.parent if car_doc.path is not None else config_path.parent
+    car_file: CarFile = resolve_tyre_file(validated["car"], car_base, car_doc.label,
+                                          car_doc.line_of((*car_prefix, "tyre", "tir")))
     track_file: TrackFile = validated["track"]
     track_doc, track_prefix = part_docs["track"]
     track_source = _source_path(track_doc, config_path)

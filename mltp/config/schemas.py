@@ -9,7 +9,7 @@ numbers, no 2.5 for an integer, no "yes" for a boolean beyond what YAML itself p
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Optional
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
@@ -147,14 +147,42 @@ class TyreCombined(_Schema):
 TYRE_LOAD_RANGE = 4.0
 
 
+#: the coefficient blocks of a tyre given in the car file itself
+TYRE_BLOCKS = ("Fz0_N", "longitudinal", "lateral", "combined")
+
+
 class Tyre(_Schema):
-    Fz0_N: float = _f("nominal vertical load of the Magic Formula coefficients [N]", gt=0)
-    longitudinal: TyreLongitudinal = _f("pure longitudinal slip coefficients (Pacejka 4.E9-4.E18)")
-    lateral: TyreLateral = _f("pure lateral slip coefficients (Pacejka 4.E19-4.E30)")
-    combined: TyreCombined = _f("combined slip weighting coefficients (Pacejka 4.E50-4.E57)")
+    """Either a TYDEX property file (`tir`) or the coefficient blocks, which are MF 5.2 with every
+    other coefficient zero."""
+
+    tir: Optional[str] = _f("a TYDEX .tir tyre property file, MF 6.1 (FITTYP 61) or MF 5.2 (FITTYP 6, 52), "
+                            "relative to the car file; instead of the coefficient blocks", default=None)
+    inflation_pressure_Pa: Optional[float] = _f(
+        "with tir: the inflation pressure the tyre runs at, instead of the file's INFLPRES [Pa]", default=None, gt=0)
+    Fz0_N: Optional[float] = _f("nominal vertical load of the Magic Formula coefficients [N]", default=None, gt=0)
+    longitudinal: Optional[TyreLongitudinal] = _f("pure longitudinal slip coefficients (Pacejka 4.E9-4.E18)",
+                                                  default=None)
+    lateral: Optional[TyreLateral] = _f("pure lateral slip coefficients (Pacejka 4.E19-4.E30)", default=None)
+    combined: Optional[TyreCombined] = _f("combined slip weighting coefficients (Pacejka 4.E50-4.E57)",
+                                          default=None)
+
+    @model_validator(mode="after")
+    def _file_or_blocks(self) -> "Tyre":
+        given = [k for k in TYRE_BLOCKS if getattr(self, k) is not None]
+        if self.tir is not None and given:
+            raise ValueError(f"either tir: or the coefficient blocks, not both (also given: {', '.join(given)})")
+        if self.tir is None and len(given) < len(TYRE_BLOCKS):
+            missing = [k for k in TYRE_BLOCKS if k not in given]
+            raise ValueError(f"tir: PATH (a .tir property file) or all of {', '.join(TYRE_BLOCKS)} "
+                             f"(missing: {', '.join(missing)})")
+        if self.tir is None and self.inflation_pressure_Pa is not None:
+            raise ValueError("inflation_pressure_Pa applies to a tir: file only")
+        return self
 
     @model_validator(mode="after")
     def _friction_positive_over_the_loads(self) -> "Tyre":
+        if self.tir is not None:
+            return self
         dfz = TYRE_LOAD_RANGE - 1.0
         for name, mu0, slope in (("longitudinal.pDx2", self.longitudinal.pDx1, self.longitudinal.pDx2),
                                  ("lateral.pDy2", self.lateral.pDy1, self.lateral.pDy2)):

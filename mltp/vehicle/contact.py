@@ -155,9 +155,10 @@ def _lowest_point(c, y_h, n, radius):
     return c - radius * r_up, r_up, x_n
 
 
-def tyre_contact(t: TyreContact, g_gh, V_h, omega, road) -> ContactForces:
+def tyre_contact(t: TyreContact, g_gh, V_h, omega, road, left: bool) -> ContactForces:
     """Contact forces of the wheel on knuckle pose g_gh, knuckle twist V_h (in {H}) and spin
-    omega (relative to the knuckle), on `road` (a `RoadPatch` or `RoadPlane`)."""
+    omega (relative to the knuckle), on `road` (a `RoadPatch` or `RoadPlane`); `left`: the wheel's
+    side, for a tyre whose coefficients are of one side (`mltp.vehicle.tyre.wheel_forces`)."""
     R, c = rotation(g_gh), translation(g_gh)
     y_h = R[:, 1]
     origin, n = road.contact_plane(c, lambda normal: _lowest_point(c, y_h, normal, t.unloaded_radius)[0])
@@ -181,7 +182,7 @@ def tyre_contact(t: TyreContact, g_gh, V_h, omega, road) -> ContactForces:
     else:
         v_o = velocity(O_n)
         kappa, alpha = tyre.slips(ca.dot(v_o, x_n), ca.dot(v_o, y_n), omega, loaded_radius)
-        fx, fy = tyre.magic_formula(t.mf, fz, kappa, alpha, gamma)
+        fx, fy = tyre.wheel_forces(t.mf, fz, kappa, alpha, gamma, left)
     f_h = R.T @ (fx * x_n + fy * y_n + fz * n)
     r_h = R.T @ (O_n - c)
     return ContactForces(

@@ -147,7 +147,7 @@ def build(car: CarParams) -> VehicleModel:
     for i, (vxw, vyw) in enumerate(wheel_velocities(car, vx, vy, r, delta)):
         cd_, sd_ = ca.cos(steer[i]), ca.sin(steer[i])
         k_i, a_i = tyre.slips(vxw, vyw, omega[i], car.wheel_radius)
-        fxw, fyw = tyre.magic_formula(car.tyre, fz_tyre[i], k_i, a_i, camber[i])
+        fxw, fyw = tyre.wheel_forces(car.tyre, fz_tyre[i], k_i, a_i, camber[i], left=i % 2 == 0)
         fxc = cd_ * fxw - sd_ * fyw
         fyc = sd_ * fxw + cd_ * fyw
         yaw_moment += pos[i, 0] * fyc - pos[i, 1] * fxc

@@ -70,7 +70,7 @@ def energy_function(mv: MultibodyVehicle, l0) -> ca.Function:
         p_susp_damping -= mv.damping[k] * l_dot * l_dot
         p_drive += drive[k] * ca.dot(E_Y, c.V_w) - ca.dot(Ad_star(c.joint.g_bh) @ (E_Y * drive[k]), V_b)
         p_brake += brake[k] * x[I_OMEGA + k]
-        contact = tyre_contact(t, c.g_gh, c.V_h, x[I_OMEGA + k], patch)
+        contact = tyre_contact(t, c.g_gh, c.V_h, x[I_OMEGA + k], patch, left=k % 2 == 0)
         R, hub = rotation(c.g_gh), translation(c.g_gh)
         r_h = R.T @ (contact.point - hub)
         v_wheel = R @ (c.V_w[0:3] + ca.cross(c.V_w[3:6], r_h))  # the wheel's material point at O_n

@@ -150,7 +150,7 @@ class MultibodyVehicle:
 
         def W_we(kin):
             for k, c in enumerate(kin.corners):
-                contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], road))
+                contacts.append(tyre_contact(tyre, c.g_gh, c.V_h, x[I_OMEGA + k], road, left=k % 2 == 0))
             return ca.horzcat(*[contacts[k].W_h + E_Y * (drive[k] + brake[k]) for k in range(4)])
 
         W_he = ca.horzcat(*[-E_Y * brake[k] for k in range(4)])

@@ -8,41 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 
-
-@dataclass(frozen=True)
-class MagicFormula:
-    """Coefficients of the Magic Formula (Pacejka, Tyre and Vehicle Dynamics, 3rd ed., sec. 4.3.2).
-
-    Only the subset used by `mltp.vehicle.tyre` is carried: pure longitudinal and lateral slip with
-    load sensitivity and camber, and the cosine weighting functions for combined slip
-    (Pacejka eqs. 4.E50-4.E57). Scaling factors lambda are all 1 and are omitted.
-    """
-
-    Fz0: float  # nominal load [N]
-    # longitudinal, pure slip
-    pCx1: float
-    pDx1: float
-    pDx2: float
-    pDx3: float  # camber influence on mu_x [1/rad^2]
-    pEx1: float
-    pKx1: float
-    pKx3: float
-    # lateral, pure slip
-    pCy1: float
-    pDy1: float
-    pDy2: float
-    pDy3: float  # camber influence on mu_y [1/rad^2]
-    pEy1: float
-    pKy1: float
-    pKy2: float
-    pVy3: float  # camber thrust (vertical shift) [1/rad]
-    # combined slip
-    rBx1: float
-    rBx2: float
-    rCx1: float
-    rBy1: float
-    rBy2: float
-    rCy1: float
+from mltp.vehicle.tyre_params import MagicFormula
 
 
 @dataclass(frozen=True)
