@@ -23,13 +23,13 @@ from mltp.config import InputError, json_schema, load_run
 from mltp.config.errors import Problem
 from mltp.track.ribbon import TrackError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Minimum-lap-time planning of race cars on 3D tracks.")
-track_app = typer.Typer(no_args_is_help=True, help="Track files: import public data, show a track.")
+track_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Track files: import public data, show a track.")
 app.add_typer(track_app, name="track")
-check_app = typer.Typer(no_args_is_help=True, help="Physics checks of a solved result.")
+check_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Physics checks of a solved result.")
 app.add_typer(check_app, name="check")
-tyre_app = typer.Typer(no_args_is_help=True, help="Tyre models (.tir property files or a car's tyre): curves, plot.")
+tyre_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Tyre models (.tir property files or a car's tyre): curves, plot.")
 app.add_typer(tyre_app, name="tyre")
 out = Console()
 err = Console(stderr=True)

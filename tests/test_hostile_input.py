@@ -157,3 +157,51 @@ def test_track_import_of_a_binary_file_or_into_a_missing_folder(tmp_path):
         assert result.exit_code == 2, result.output
         assert "Traceback" not in result.output
     assert [p.name for p in tmp_path.iterdir()] == ["lap.csv"]
+
+
+def _track_file(tmp_path, x, y, z, closed=True):
+    import yaml
+
+    path = tmp_path / "track.yaml"
+    n = len(x)
+    path.write_text(yaml.safe_dump({"name": "t", "closed": closed, "centerline": {
+        "x_m": [float(v) for v in x], "y_m": [float(v) for v in y], "z_m": [float(v) for v in z],
+        "bank_rad": [0.0] * n, "width_left_m": [4.0] * n, "width_right_m": [4.0] * n}}))
+    return path
+
+
+def _figure_eight(lift: float):
+    import numpy as np
+
+    t = np.linspace(0.0, 2 * np.pi, 240, endpoint=False)
+    # a lemniscate of 300 m lobes; one branch through the crossing lifted by `lift`
+    x, y = 300.0 * np.sin(t), 150.0 * np.sin(2 * t)
+    z = lift * np.cos(t) ** 2 * (np.cos(t) > 0)
+    return x, y, z
+
+
+@pytest.mark.parametrize("lift, refused", [(0.0, True), (6.0, False)])
+def test_a_track_that_runs_into_itself_is_refused_unless_bridged(tmp_path, lift, refused):
+    path = _track_file(tmp_path, *_figure_eight(lift))
+    result = runner.invoke(app, ["track", "show", str(path), "-o", str(tmp_path / "t.png")])
+    if refused:
+        assert result.exit_code == 2 and "does not run into itself" in result.output, result.output
+        assert "Traceback" not in result.output and not (tmp_path / "t.png").exists()
+    else:
+        assert result.exit_code == 0, result.output
+
+
+def test_a_grade_no_road_has_is_refused(tmp_path):
+    import numpy as np
+
+    x = np.linspace(0.0, 200.0, 41)
+    result = runner.invoke(app, ["track", "show", str(_track_file(tmp_path, x, 0 * x, 1.0 * x, closed=False)),
+                                 "-o", str(tmp_path / "t.png")])
+    assert result.exit_code == 2 and "grades of at most 50 %" in result.output and "climbs 100 %" in result.output
+
+
+def test_help_texts_show_what_was_written():
+    sweep = runner.invoke(app, ["sweep", "--help"])
+    assert "KEY=a:b:n" in sweep.output and "<bool>" not in sweep.output
+    solve = runner.invoke(app, ["solve", "--help"])
+    assert "--quiet" in solve.output and "<bool>" not in solve.output

@@ -13,6 +13,7 @@ import numpy as np
 from mltp.config.errors import InputError, Problem
 from mltp.config.schemas import CarFile, Hardpoints, RunBody, Suspension, TrackFile, Tyre
 from mltp.ocp.settings import MeshSettings, ObjectiveSettings, RunSettings, SolverSettings, StartSettings
+from mltp.track import plausibility
 from mltp.track.ribbon import Ribbon, TrackError
 from mltp.config.tir import read_tir
 from mltp.vehicle.params import CarParams, MagicFormula
@@ -133,7 +134,7 @@ def build_ribbon(track: TrackFile, source: str | Path, *, line: int | None = Non
     samples = track.centerline
     count = len(samples.x_m)
     try:
-        return Ribbon.from_samples(
+        ribbon = Ribbon.from_samples(
             np.asarray(samples.x_m, dtype=float),
             np.asarray(samples.y_m, dtype=float),
             np.zeros(count) if samples.z_m is None else np.asarray(samples.z_m, dtype=float),
@@ -147,3 +148,7 @@ def build_ribbon(track: TrackFile, source: str | Path, *, line: int | None = Non
         )
     except TrackError as exc:
         raise InputError([Problem(str(source), "centerline", f"a usable track centre line ({exc})", line=line)]) from exc
+    found = plausibility.problems(ribbon)
+    if found:
+        raise InputError([Problem(str(source), "centerline", what, line=line) for what in found])
+    return ribbon
