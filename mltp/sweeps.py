@@ -339,14 +339,30 @@ def execute_local(jobs: Sequence[Job], model: str, workers: int, emit: Callable[
                 proc.join()
 
 
-def execute_dask(jobs: Sequence[Job], model: str, address: str, workers: int | None,
-                 emit: Callable[[Outcome], None]) -> None:
-    """The points on an existing Dask cluster, `workers` at a time (default: its worker threads), each
-    task handed out by the `Frontier` as another finishes, its start travelling with it. Each worker
-    thread builds the NLP once."""
-    from distributed import Client, as_completed
+#: how long a Dask scheduler may take to answer before the sweep is refused [s]
+SCHEDULER_TIMEOUT_S = 10
 
-    with Client(address, timeout="30s") as client:
+
+def connect(address: str):
+    """A Dask client of the scheduler at `address`; InputError when none answers within
+    SCHEDULER_TIMEOUT_S (before the sweep writes anything)."""
+    from distributed import Client
+
+    try:
+        return Client(address, timeout=f"{SCHEDULER_TIMEOUT_S}s")
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise InputError([Problem("--scheduler", "", f"the address of a running Dask scheduler, tcp://HOST:PORT "
+                                  f"(none answered within {SCHEDULER_TIMEOUT_S} s: {exc})", value=address)]) from None
+
+
+def execute_dask(jobs: Sequence[Job], model: str, client, workers: int | None,
+                 emit: Callable[[Outcome], None]) -> None:
+    """The points on an existing Dask cluster (`client`, from `connect`), `workers` at a time
+    (default: its worker threads), each task handed out by the `Frontier` as another finishes, its
+    start travelling with it. Each worker thread builds the NLP once."""
+    from distributed import as_completed
+
+    with client:
         slots = workers or max(1, sum(w.get("nthreads", 1) for w in client.scheduler_info().get("workers", {}).values()))
         frontier = Frontier(jobs, model, slots)
         running = as_completed()
@@ -515,8 +531,9 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
     if out_dir.exists() and not out_dir.is_dir():
         raise InputError([Problem(str(out_dir), "", "a folder for the sweep's files (this is a file)")])
     jobs = prepare(config, axes, out_dir, model=model, base_overrides=base_overrides)
-    out_dir.mkdir(parents=True, exist_ok=True)  # only once every point's input is valid
     pending = [j for j in jobs if not j.done]
+    client = connect(scheduler) if scheduler is not None and pending else None
+    out_dir.mkdir(parents=True, exist_ok=True)  # only once every point's input is valid and the scheduler answers
     by_position = {j.point.position: j for j in pending}
     no_file: dict[int, str] = {}
     finished = 0
@@ -534,8 +551,8 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
             on_point(outcome, finished, len(pending))
 
     if pending:
-        if scheduler is not None:
-            execute_dask(pending, model, scheduler, workers, emit)
+        if client is not None:
+            execute_dask(pending, model, client, workers, emit)
         else:
             execute_local(pending, model, workers or 1, emit)
     keys = [a.key for a in axes]

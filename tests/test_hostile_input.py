@@ -205,3 +205,15 @@ def test_help_texts_show_what_was_written():
     assert "KEY=a:b:n" in sweep.output and "<bool>" not in sweep.output
     solve = runner.invoke(app, ["solve", "--help"])
     assert "--quiet" in solve.output and "<bool>" not in solve.output
+
+
+def test_a_scheduler_that_does_not_answer_is_an_input_error_and_writes_nothing(tmp_path):
+    from mltp.sweeps import SCHEDULER_TIMEOUT_S
+
+    out = tmp_path / "sweep"
+    t0 = time.perf_counter()
+    result = runner.invoke(app, ["sweep", str(_demo()), "--set", "car.brakes.balance=0.5:0.6:2", "-o", str(out),
+                                 "--scheduler", "tcp://127.0.0.1:9"])
+    assert result.exit_code == 2 and "--scheduler" in result.output and "Traceback" not in result.output
+    assert not out.exists()
+    assert time.perf_counter() - t0 < SCHEDULER_TIMEOUT_S + 20
