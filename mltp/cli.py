@@ -31,8 +31,8 @@ check_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Physi
 app.add_typer(check_app, name="check")
 tyre_app = typer.Typer(no_args_is_help=True, rich_markup_mode=None, help="Tyre models (.tir property files or a car's tyre): curves, plot.")
 app.add_typer(tyre_app, name="tyre")
-out = Console()
-err = Console(stderr=True)
+out = Console(emoji=False)
+err = Console(stderr=True, emoji=False)
 
 
 def _fail_input(error: Exception) -> None:
@@ -775,5 +775,20 @@ def regress(
     raise typer.Exit(0 if all(o.passed for o in outcomes) else 1)
 
 
-def main() -> None:  # pragma: no cover - console entry
-    app()
+#: exit code of an internal error (a bug, not the input's fault)
+EXIT_INTERNAL = 3
+
+
+def main(argv: list[str] | None = None) -> None:
+    """The console entry: the app, with an unexpected exception told in one line (the traceback
+    with --debug, anywhere on the command line)."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    debug = "--debug" in args
+    try:
+        app(args=[a for a in args if a != "--debug"], prog_name="mltp")
+    except Exception as exc:  # everything a user can cause is handled before; this is a bug
+        if debug:
+            raise
+        err.print(f"internal error: {type(exc).__name__}: {exc} (run again with --debug for the traceback, and "
+                  "please report it)", markup=False, highlight=False)
+        raise SystemExit(EXIT_INTERNAL) from None

@@ -217,3 +217,29 @@ def test_a_scheduler_that_does_not_answer_is_an_input_error_and_writes_nothing(t
     assert result.exit_code == 2 and "--scheduler" in result.output and "Traceback" not in result.output
     assert not out.exists()
     assert time.perf_counter() - t0 < SCHEDULER_TIMEOUT_S + 20
+
+
+def test_an_internal_error_is_one_line_unless_debug(monkeypatch, capsys):
+    import mltp.cli as cli
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("boom")
+
+    monkeypatch.setattr(cli, "load_run", broken)
+    with pytest.raises(SystemExit) as info:
+        cli.main(["validate", str(_demo())])
+    assert info.value.code == cli.EXIT_INTERNAL
+    text = capsys.readouterr().err
+    assert "internal error: RuntimeError: boom" in text and "--debug" in text and "Traceback" not in text
+    with pytest.raises(RuntimeError, match="boom"):
+        cli.main(["validate", str(_demo()), "--debug"])
+
+
+def test_a_file_that_is_not_a_mapping_is_quoted_briefly(tmp_path):
+    car = tmp_path / "car.yaml"
+    car.write_text("root:x:0:0:root:/root:/bin/bash\n" * 40)
+    run = tmp_path / "run.yaml"
+    run.write_text(f"car: car.yaml\ntrack: {_demo().parents[1] / 'tracks' / 'short.yaml'}\n")
+    result = runner.invoke(app, ["validate", str(run)])
+    assert result.exit_code == 2 and "a mapping of keys" in result.output
+    assert result.output.count("bash") <= 1 and "root:x:0" in result.output  # no emoji for :x:

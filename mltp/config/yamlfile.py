@@ -17,7 +17,10 @@ from typing import Any
 
 import yaml
 
-from mltp.config.errors import InputError, Problem
+from mltp.config.errors import InputError, Problem, show_value
+
+#: the most of a file's content an error message quotes [characters]
+EXCERPT_CHARS = 40
 
 KeyPath = tuple[str | int, ...]
 
@@ -202,4 +205,4 @@ def _kind(value: Any) -> str:
         return "an empty document"
     if isinstance(value, list):
         return "a list"
-    return f"a single value {value!r}"
+    return f"a single value, {show_value(value, EXCERPT_CHARS)}"
