@@ -243,3 +243,16 @@ def test_a_file_that_is_not_a_mapping_is_quoted_briefly(tmp_path):
     result = runner.invoke(app, ["validate", str(run)])
     assert result.exit_code == 2 and "a mapping of keys" in result.output
     assert result.output.count("bash") <= 1 and "root:x:0" in result.output  # no emoji for :x:
+
+
+def test_a_banking_no_road_has_is_refused(tmp_path):
+    import numpy as np
+    import yaml
+
+    x = np.linspace(0.0, 200.0, 41)
+    path = _track_file(tmp_path, x, 0 * x, 0 * x, closed=False)
+    doc = yaml.safe_load(path.read_text())
+    doc["centerline"]["bank_rad"] = [1.2] * len(x)
+    path.write_text(yaml.safe_dump(doc))
+    result = runner.invoke(app, ["track", "show", str(path), "-o", str(tmp_path / "t.png")])
+    assert result.exit_code == 2 and "banking of at most 45 deg" in result.output, result.output

@@ -245,3 +245,27 @@ def test_schemes_and_road_modes_agree_on_a_fine_mesh(sector_solver):
     assert abs(frm.time - ref.time) < abs(ref.time - sector_solver(80).time)
     # the trajectories agree too, node by node (same mesh): speed within 0.5 % of the scale
     assert np.abs(leg.traj.x[:, 3] - ref.traj.x[:, 3]).max() < 0.005 * 20.0
+
+
+def test_cached_libraries_are_verified_before_they_are_loaded(tmp_path, monkeypatch):
+    """A cached library that differs from the digest recorded at its build (or has none) is built
+    again, not loaded."""
+    import casadi as ca
+
+    from mltp.ocp import compiled
+
+    if compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setenv("MLTP_CACHE", str(tmp_path))
+    x = ca.SX.sym("x")
+    fn = ca.Function("square_of", [x], [x * x])
+    assert float(compiled.compile_function(fn)(3.0)) == 9.0
+    (library,) = tmp_path.glob("square_of_*.so")
+    assert compiled.verified(library)
+    built = library.stat().st_mtime_ns
+    library.write_bytes(library.read_bytes() + b"\0")  # changed after it was built
+    assert not compiled.verified(library)
+    assert float(compiled.compile_function(fn)(4.0)) == 16.0
+    assert compiled.verified(library) and library.stat().st_mtime_ns != built
+    library.with_name(library.name + ".sha256").unlink()
+    assert not compiled.verified(library)

@@ -62,13 +62,33 @@ def compile_library(name: str, source: Path, libraries: tuple[str, ...] = ()) ->
     flags, host = compile_flags(cc)
     key = source.read_bytes() + " ".join(flags + LINK_FLAGS).encode() + host.encode() + " ".join(libraries).encode()
     library = folder / f"{name}_{hashlib.sha256(key).hexdigest()[:24]}.so"
-    if not library.exists():
+    if not verified(library):
         with tempfile.TemporaryDirectory(dir=folder) as tmp:
             partial = Path(tmp, library.name)
             subprocess.run([cc, *flags, *LINK_FLAGS, str(source), "-o", str(partial), *libraries, "-lm"],
                            check=True, capture_output=True)
+            digest = Path(tmp, "digest")
+            digest.write_text(_digest(partial))
+            os.replace(digest, _digest_path(library))
             os.replace(partial, library)
     return library
+
+
+def _digest_path(library: Path) -> Path:
+    return library.with_name(library.name + ".sha256")
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def verified(library: Path) -> bool:
+    """Whether `library` is the one this cache built: its SHA-256 equals the one recorded beside it
+    when it was compiled (a library without that record, or changed since, is built again)."""
+    record = _digest_path(library)
+    if not library.is_file() or not record.is_file():
+        return False
+    return record.read_text().strip() == _digest(library)
 
 
 def _source(fn: ca.Function, reverse: bool, folder: str) -> Path:

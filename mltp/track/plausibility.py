@@ -1,5 +1,5 @@
-"""Checks that a ribbon is a road a car could be on: no grade steeper than a road has, and no two
-parts of it that overlap in plan view at the same height (a flat figure-eight; a crossing on a
+"""Checks that a ribbon is a road a car could be on: no grade or banking steeper than a road has,
+and no two parts of it that overlap in plan view at the same height (a flat figure-eight; a crossing on a
 bridge, with the clearance of one, is a road).
 """
 from __future__ import annotations
@@ -11,6 +11,8 @@ from mltp.track.ribbon import Ribbon
 
 #: the steepest grade accepted, rise per horizontal run (the steepest public roads are about 0.35)
 MAX_GRADE = 0.5
+#: the steepest banking accepted [deg] (the steepest banked ovals are about 31 deg, velodromes 45)
+MAX_BANK_DEG = 45.0
 #: vertical distance between two parts of the road that cross in plan view, below which they meet [m]
 BRIDGE_CLEARANCE_M = 2.0
 #: sampling of the checks, as a share of the narrowest width of the track
@@ -30,6 +32,12 @@ def problems(ribbon: Ribbon) -> list[str]:
     if grade[worst] > MAX_GRADE:
         found.append(f"grades of at most {100 * MAX_GRADE:.0f} % (the centre line climbs {100 * grade[worst]:.0f} % "
                      f"at s = {fr.s[worst]:.1f} m)")
+    lateral = fr.rotation[:, :, 1]
+    bank = np.degrees(np.arcsin(np.clip(np.abs(lateral[:, 2]), 0.0, 1.0)))
+    steepest = int(np.argmax(bank))
+    if bank[steepest] > MAX_BANK_DEG:
+        found.append(f"banking of at most {MAX_BANK_DEG:g} deg (the road leans {bank[steepest]:.0f} deg at "
+                     f"s = {fr.s[steepest]:.1f} m)")
     crossing = _self_overlap(fr, ribbon.length, ribbon.closed)
     if crossing is not None:
         a, b = crossing
