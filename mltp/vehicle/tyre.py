@@ -128,7 +128,7 @@ def _fx0(mf: MagicFormula, fz, kappa, gamma):
         e_x = e_x * (1 - mf.pEx4 * _sign(kappa_x, SIGN_SHARE * d_x / k_x))
     fx = _formula(k_x / (c_x * d_x), c_x, d_x, _at_most_one(e_x), kappa_x)
     if mf.pVx1 or mf.pVx2:
-        fx = fx + fz * (mf.pVx1 + mf.pVx2 * dfz) * mf.LVX * _digressive(mf.LMUX)
+        fx = fx + fz * (mf.pVx1 + mf.pVx2 * dfz) * mf.LVX * (_digressive(mf.LMUX) if mf.version == "61" else mf.LMUX)
     return fx
 
 
