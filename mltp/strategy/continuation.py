@@ -36,6 +36,7 @@ COARSE_RATE_WEIGHT_FACTOR = 10.0
 
 
 def mesh_frames(run: LoadedRun, nodes: int | None = None) -> TrackFrames:
+    """The track frames at the run's mesh nodes, or with `nodes` intervals placed by the same rule."""
     mesh = run.settings.mesh
     if nodes is not None:
         s = place_nodes(run.ribbon, nodes=nodes, placement=mesh.placement, curvature_weight=mesh.curvature_weight)

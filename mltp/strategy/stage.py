@@ -39,6 +39,7 @@ class StageOutput:
 
 
 def transcribe_stage(model: VehicleModel, car: CarParams, frames: TrackFrames, settings: RunSettings) -> Transcription:
+    """The NLP of `model` on `frames`, interval durations scaled by one interval at the car's speed scale."""
     h_scale = float(np.mean(np.diff(frames.s))) / car_scales(car).speed  # an interval at the car's speed scale
     return transcribe(model, frames, settings.mesh, settings.start, settings.objective, car.half_width, h_scale,
                       settings.solver.threads)
