@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test figures bench bench-aba bench-sweep bench-cars regress clean
+.PHONY: demo test test-fast figures bench bench-aba bench-sweep bench-cars regress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -17,6 +17,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
+
+# the tests without the solves marked slow (under a minute)
+test-fast: $(STAMP)
+	$(BIN)/python -m pytest -q -m "not slow"
 
 # docs/figures/ from the shipped configs (the solves go to results/figures/)
 figures: $(STAMP)

@@ -141,9 +141,12 @@ def main() -> int:
         rows = []
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model, args.max_wall) for car, track in cases]
-            for future in futures:
-                rows.append(future.result())
-                print(bench_line(rows[-1]), flush=True)
+            with (args.out / f"bench_cars_{args.model}.log").open("w") as log:
+                for future in futures:
+                    rows.append(future.result())
+                    print(bench_line(rows[-1]), flush=True)
+                    log.write(bench_line(rows[-1]) + "\n")
+                    log.flush()
     table = markdown(rows)
     print(table)
     stem = f"bench_cars_{args.model}"

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from mltp.config import load_run
-from mltp.pipeline import CaseSolver, Optimize, solve_case
+from mltp.case_solver import CaseSolver
+from mltp.pipeline import Optimize, solve_case
 
 ROOT = Path(__file__).resolve().parents[1]
 DEMO = ROOT / "configs" / "demo.yaml"
