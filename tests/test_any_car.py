@@ -56,13 +56,18 @@ def oval(length_straight: float = 120.0, radius: float = 30.0, width: float = 10
     return Ribbon.from_samples(x, y, zero, zero, zero + width / 2, zero + width / 2, closed=True, name="oval")
 
 
-def solve_lap(car: CarParams, ribbon: Ribbon, nodes: int):
+def lap_nlp(car: CarParams, ribbon: Ribbon, nodes: int):
+    """The closed-lap NLP of `car` on `ribbon` and its quasi-steady start (scaled variables)."""
     model = double_track.build(car)
     frames = ribbon.frames(np.linspace(0.0, ribbon.length, nodes + 1))
     mesh = MeshSettings(nodes=nodes)
     h_scale = ribbon.length / nodes / car_scales(car).speed
     tr = transcribe(model, frames, mesh, StartSettings(), ObjectiveSettings(), car.half_width, h_scale)
-    w0 = tr.pack(cold_trajectory(model, car, frames, collocation("radau", 3), None))
+    return tr, model, tr.pack(cold_trajectory(model, car, frames, collocation("radau", 3), None))
+
+
+def solve_lap(car: CarParams, ribbon: Ribbon, nodes: int):
+    tr, model, w0 = lap_nlp(car, ribbon, nodes)
     out = solve(tr, w0, model.param_values, SOLVER)
     return out, float(np.sum(tr.unpack(out.w).h))
 
@@ -85,17 +90,38 @@ def test_every_shipped_car_solves_a_closed_lap(path, tmp_path):
 
 
 def test_scaled_car_gives_the_same_lap():
-    """The FSAE car scaled by k = 0.5 and 5 gives the lap of k = 1 to 1e-6 relative, in about as many
-    iterations: every width, scale and bound is relative to the car."""
+    """The FSAE car scaled by k = 0.5 and 5 gives the lap of k = 1 to 1e-6 relative: every width,
+    scale and bound is relative to the car, so the scaled NLP (bounds, objective and rows at the
+    start) is the same to rounding, and at k = 0.5 (exact in binary) the same bit for bit, to
+    the iteration. The iteration count at k = 5 is not compared: IPOPT's path from this cold start
+    turns on the last bits (docs/performance.md, 2026-12-24)."""
     car = load_car(ROOT / "cars" / "fsae.yaml")
     ribbon = oval()
     base, t_base = solve_lap(car, ribbon, 100)
     assert base.status == "converged"
+    tr1, model1, w1 = lap_nlp(car, ribbon, 100)
+    f1, g1 = _nlp_at(tr1, w1, model1.param_values)
     for k in (0.5, 5.0):
+        tr_k, model_k, _ = lap_nlp(scaled(car, k), ribbon, 100)
+        for a, b in ((tr_k.lbw, tr1.lbw), (tr_k.ubw, tr1.ubw), (tr_k.lbg, tr1.lbg), (tr_k.ubg, tr1.ubg)):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=0.0)
+        f_k, g_k = _nlp_at(tr_k, w1, model_k.param_values)
+        assert f_k == pytest.approx(f1, rel=1e-12)
+        np.testing.assert_allclose(g_k, g1, rtol=1e-9, atol=1e-9 * np.max(np.abs(g1)))
         out, t_k = solve_lap(scaled(car, k), ribbon, 100)
         assert out.status == "converged"
         assert abs(t_k - t_base) <= 1e-6 * t_base, (k, t_k, t_base)
-        assert abs(out.iterations - base.iterations) <= max(3, 0.1 * base.iterations), (k, out.iterations)
+        if k == 0.5:
+            assert out.iterations == base.iterations and t_k == t_base
+
+
+def _nlp_at(tr, w, p):
+    import casadi as ca
+
+    nlp = tr.nlp
+    fg = ca.Function("fg", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]])
+    f, g = fg(w, p)
+    return float(f), np.asarray(g).ravel()
 
 
 def _random_car(rng: np.random.Generator, cars: list[CarParams]) -> CarParams:

@@ -176,6 +176,8 @@ def test_hand_values_of_mf61():
 
 
 def test_yaml_block_is_mf52_with_the_other_coefficients_zero(tmp_path):
+    """The car file's block is the .tir model of the same coefficients, at the slip angle itself
+    where the book takes its tangent: F_yaml(kappa, alpha) = F_tir(kappa, atan(alpha))."""
     car = load_car(ROOT / "cars" / "fsae.yaml")
     doc = yaml.safe_load((ROOT / "cars" / "fsae.yaml").read_text())["tyre"]
     lines = ["[MODEL]", "FITTYP = 52", "[VERTICAL]", f"FNOMIN = {doc['Fz0_N']}", "[COEFFICIENTS]"]
@@ -185,8 +187,10 @@ def test_yaml_block_is_mf52_with_the_other_coefficients_zero(tmp_path):
     tir.write_text("\n".join(lines) + "\n")
     from_file = read_tir(tir)
     fz, k, a, g = sample(car.tyre)
-    for x, y in zip(forces(car.tyre, fz, k, a, g), forces(from_file, fz, k, a, g)):
+    assert not car.tyre.slip_tangent and from_file.slip_tangent
+    for x, y in zip(forces(car.tyre, fz, k, a, g), forces(from_file, fz, k, np.arctan(a), g)):
         np.testing.assert_allclose(y, x, rtol=1e-13, atol=1e-9)
+    assert not np.allclose(forces(car.tyre, fz, k, a, g)[1], forces(from_file, fz, k, a, g)[1])
 
 
 def test_tyre_side_mirrors_on_the_other_side():

@@ -58,11 +58,11 @@ def build_car(car: CarFile) -> CarParams:
 
 def build_tyre(tyre: Tyre) -> MagicFormula:
     """The Magic Formula of a car file's tyre: its .tir file (a path made absolute by the loader,
-    `mltp.config.loader.resolve_tyre_file`), or its coefficient blocks as MF 5.2."""
+    `mltp.config.loader.resolve_tyre_file`), or its coefficient blocks as MF 5.2 at the slip angle itself."""
     if tyre.tir is not None:
         return read_tir(tyre.tir, tyre.inflation_pressure_Pa)
-    return MagicFormula(Fz0=tyre.Fz0_N, version="52", **tyre.longitudinal.model_dump(), **tyre.lateral.model_dump(),
-                        **tyre.combined.model_dump())
+    return MagicFormula(Fz0=tyre.Fz0_N, version="52", slip_tangent=False, **tyre.longitudinal.model_dump(),
+                        **tyre.lateral.model_dump(), **tyre.combined.model_dump())
 
 
 def build_suspension(car: CarFile) -> SuspensionSetup | None:

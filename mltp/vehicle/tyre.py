@@ -5,7 +5,8 @@ Sign convention: Pacejka's (sec. 2.2) with the ISO axes. In the wheel frame (x a
 heading, y to its left, z up):
 - practical longitudinal slip  kappa = (omega R - V_x) / V_x    (> 0 driving, Fx > 0)
 - slip angle alpha, tan(alpha) = -V_y / V_x                      (> 0 gives Fy > 0, to the left);
-  the formulas take alpha* = tan(alpha) (4.E3)
+  the formulas take alpha* = tan(alpha) (4.E3); a car file's coefficient block takes alpha itself
+  (the two differ by 1 % at 10 deg)
 - inclination (camber) gamma  > 0 when the wheel top leans to +y (left).
 A property file whose cornering stiffness is negative takes the ISO 8855 slip and inclination
 angles, both of the opposite sign (`MagicFormula.iso_angles`); the public functions below take
@@ -107,6 +108,12 @@ def slip_stiffness(mf: MagicFormula, fz):
     return fz * (mf.pKx1 + mf.pKx2 * dfz) * ca.exp(mf.pKx3 * dfz) * (1 + mf.ppx1 * dpi + mf.ppx2 * dpi ** 2) * mf.LKX
 
 
+def _slip(mf: MagicFormula, alpha):
+    """The lateral slip the formulas take: alpha* = tan(alpha) (4.E3), or alpha itself for the
+    car file's coefficient block (`MagicFormula.slip_tangent`)."""
+    return ca.tan(alpha) if mf.slip_tangent else alpha
+
+
 def _file_angles(mf: MagicFormula, alpha, gamma):
     """The slip and inclination angles in the property file's own convention."""
     return (-alpha, -gamma) if mf.iso_angles else (alpha, gamma)
@@ -179,7 +186,7 @@ def _fy0(mf: MagicFormula, fz, alpha, gamma):
     _, gy = _camber(mf, gamma)
     k_y = cornering_stiffness(mf, fz, gamma)
     s_h, s_v = lateral_shifts(mf, fz, gamma, k_y)
-    alpha_y = ca.tan(alpha) + s_h
+    alpha_y = _slip(mf, alpha) + s_h
     c_y = mf.pCy1 * mf.LCY
     d_y = mu_y(mf, fz, gamma) * fz
     e_y = mf.pEy1 + mf.pEy2 * dfz
@@ -211,7 +218,7 @@ def combined_weights(mf: MagicFormula, fz, kappa, alpha, gamma):
 def _weights(mf: MagicFormula, fz, kappa, alpha, gamma):
     _, dfz = _load(mf, fz)
     _, gy = _camber(mf, gamma)
-    tan_alpha = ca.tan(alpha)
+    tan_alpha = _slip(mf, alpha)
     b_xa = (mf.rBx1 + mf.rBx3 * gy * gy if mf.rBx3 else mf.rBx1) * ca.cos(ca.atan(mf.rBx2 * kappa)) * mf.LXAL
     e_xa = _at_most_one(mf.rEx1 + mf.rEx2 * dfz)
     g_xa = _weight(b_xa, mf.rCx1, e_xa, tan_alpha, float(mf.rHx1))
@@ -227,7 +234,7 @@ def _kappa_induced_side_force(mf: MagicFormula, fz, kappa, alpha, gamma):
     """S_Vyk, the side force that longitudinal slip induces under camber or conicity (4.E66-4.E67)."""
     _, dfz = _load(mf, fz)
     _, gy = _camber(mf, gamma)
-    d_v = mu_y(mf, fz, gamma) * fz * (mf.rVy1 + mf.rVy2 * dfz + mf.rVy3 * gy) * ca.cos(ca.atan(mf.rVy4 * ca.tan(alpha)))
+    d_v = mu_y(mf, fz, gamma) * fz * (mf.rVy1 + mf.rVy2 * dfz + mf.rVy3 * gy) * ca.cos(ca.atan(mf.rVy4 * _slip(mf, alpha)))
     return d_v * ca.sin(mf.rVy5 * ca.atan(mf.rVy6 * kappa)) * mf.LVYKA
 
 

@@ -6,7 +6,8 @@ Two versions share the coefficients: "61" (MF 6.1: camber through sin(gamma), th
 stiffness K_y,gamma0 and the inflation-pressure terms) and "52" (MF 5.2: camber gamma itself
 through the shifts pHy3 and pVy3). Every coefficient defaults to its neutral value: shifts,
 pressure terms and variations 0, scaling factors lambda 1, the cornering-stiffness shape pKy4 2,
-so that a car YAML's short coefficient block is the same model with the other coefficients zero.
+so that a car YAML's short coefficient block is the same model with the other coefficients zero
+(and the slip angle itself in place of its tangent, `slip_tangent`).
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ class MagicFormula:
     p0: float = 0.0  # nominal pressure (NOMPRES) [Pa]; 0: no pressure dependence
     side: str = "symmetric"  # the side the coefficients were fitted for (TYRESIDE): left, right, symmetric
     iso_angles: bool = False  # slip and inclination angles of ISO 8855, opposite ours (`mltp.vehicle.tyre`)
+    slip_tangent: bool = True  # the formulas take tan(alpha) (the book, a .tir file); False: alpha (the YAML block)
     # longitudinal, pure slip (4.E9-4.E18)
     pCx1: float = 1.6
     pDx1: float = 1.0
@@ -125,4 +127,4 @@ class MagicFormula:
 
 
 #: the coefficient names (everything but the load, version and pressures)
-COEFFICIENTS = tuple(f.name for f in fields(MagicFormula) if f.name not in ("Fz0", "version", "p", "p0", "side", "iso_angles"))
+COEFFICIENTS = tuple(f.name for f in fields(MagicFormula) if f.name not in ("Fz0", "version", "p", "p0", "side", "iso_angles", "slip_tangent"))
