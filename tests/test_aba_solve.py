@@ -64,6 +64,7 @@ def test_solve_aba_writes_both_models_to_the_contract(aba_results):
     assert aba_mean == pytest.approx(dt_mean, rel=0.05)
 
 
+@pytest.mark.slow
 def test_plots_of_the_multibody_channels(aba_results, tmp_path):
     """`mltp plot` of a multibody result draws its suspension travel, camber and tyre deflection,
     for the multibody run only (the double-track has no such channels)."""

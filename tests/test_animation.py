@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import h5py
 import numpy as np
+import pytest
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -12,6 +13,7 @@ from mltp.results.animation import _footprint, frame_times, read_motion
 runner = CliRunner()
 
 
+@pytest.mark.slow
 def test_gif_of_the_demo(demo60, tmp_path):
     out = tmp_path / "lap.gif"
     result = runner.invoke(app, ["animate", str(demo60), "--out", str(out), "--fps", "10", "--playback", "4"])

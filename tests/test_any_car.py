@@ -72,6 +72,7 @@ def solve_lap(car: CarParams, ribbon: Ribbon, nodes: int):
     return out, float(np.sum(tr.unpack(out.w).h))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", CARS, ids=[p.stem for p in CARS])
 def test_every_shipped_car_solves_a_closed_lap(path, tmp_path):
     """Each car of the library validates (its hardpoints against its chassis) and drives a closed lap
@@ -89,6 +90,7 @@ def test_every_shipped_car_solves_a_closed_lap(path, tmp_path):
     assert 10.0 < mean_speed < 80.0
 
 
+@pytest.mark.slow
 def test_scaled_car_gives_the_same_lap():
     """The FSAE car scaled by k = 0.5 and 5 gives the lap of k = 1 to 1e-6 relative: every width,
     scale and bound is relative to the car, so the scaled NLP (bounds, objective and rows at the
@@ -141,6 +143,7 @@ def _random_car(rng: np.random.Generator, cars: list[CarParams]) -> CarParams:
     return replace(ca_, name="random", tyre=replace(ca_.tyre, **tyre_mix), **fields)
 
 
+@pytest.mark.slow
 def test_random_plausible_cars_converge():
     """Cars drawn between the library's classes (seeded) each converge on a closed oval."""
     rng = np.random.default_rng(29)

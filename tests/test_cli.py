@@ -82,6 +82,7 @@ def test_warm_start_from_file_converges_fast(demo60, tmp_path):
         assert abs(f["dt"].attrs["lap_time_s"] - g["dt"].attrs["lap_time_s"]) < 1e-5
 
 
+@pytest.mark.slow
 def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum(tmp_path):
     """The demo as shipped (1.5 m, 194 intervals): with continuation (the default) its 48-interval
     mesh is solved first and starts the fine mesh (primal warm start); the fine mesh reaches the
@@ -251,6 +252,7 @@ def test_progress_to_a_file_is_one_line_per_iteration(tmp_path):
     assert [int(line.split(" iter ")[1].split()[0]) for line in lines[:3]] == [0, 1, 2]
 
 
+@pytest.mark.slow
 def test_out_may_not_name_an_input_and_a_failed_solve_keeps_the_converged_result(tmp_path):
     config = tmp_path / "run.yaml"
     config.write_text(DEMO.read_text().replace("car: ../cars/fsae.yaml", f"car: {ROOT / 'cars' / 'fsae.yaml'}")

@@ -25,6 +25,7 @@ def other_setup(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_delta_t_and_corners_add_up_to_the_lap_times(demo60, other_setup, tmp_path):
     c = compare_runs([demo60, other_setup])
     laps = []

@@ -60,6 +60,7 @@ def cluster(tmp_path_factory):
         _stop(scheduler)
 
 
+@pytest.mark.slow
 def test_sweep_on_dask(cluster, tmp_path):
     from typer.testing import CliRunner
 

@@ -25,6 +25,7 @@ def _bomb(levels: int = 9) -> str:
     ("a: 1\x00\n", "valid YAML"),
     ("car: [/x]\n", "car"),
 ])
+@pytest.mark.slow
 def test_bad_yaml_is_refused_quickly(tmp_path, content, fragment):
     config = tmp_path / "run.yaml"
     config.write_text(content)
@@ -180,6 +181,7 @@ def _figure_eight(lift: float):
     return x, y, z
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("lift, refused", [(0.0, True), (6.0, False)])
 def test_a_track_that_runs_into_itself_is_refused_unless_bridged(tmp_path, lift, refused):
     path = _track_file(tmp_path, *_figure_eight(lift))
@@ -207,6 +209,7 @@ def test_help_texts_show_what_was_written():
     assert "--quiet" in solve.output and "<bool>" not in solve.output
 
 
+@pytest.mark.slow
 def test_a_scheduler_that_does_not_answer_is_an_input_error_and_writes_nothing(tmp_path):
     from mltp.sweeps import SCHEDULER_TIMEOUT_S
 

@@ -57,6 +57,7 @@ def test_an_error_caused_by_the_interruption_is_reported_as_the_interruption():
             raise RuntimeError("an error without Ctrl-C stays itself")
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_ipopt_stops_it_at_the_next_iteration(car):
     """The solve (DT, 40 intervals, 22 iterations to converge uninterrupted) is stopped where the
     SIGINT came, and `solve` raises KeyboardInterrupt instead of returning a failed status."""

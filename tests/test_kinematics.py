@@ -35,6 +35,7 @@ def fsae_report(tmp_path_factory):
     return out, result.output
 
 
+@pytest.mark.slow
 def test_command_writes_the_three_figures(fsae_report):
     out, output = fsae_report
     width, height = (round(v * DPI) for v in FIGSIZE)
@@ -71,6 +72,7 @@ def test_reference_car_fit_quality():
             assert r["max_residual"] < (2e-5 if r["unit"] == "m" else 5e-5), r
 
 
+@pytest.mark.slow
 def test_residuals_below_the_suspension_fit_bounds(tmp_path):
     """A car with the fit tests' corner and grid (travel +-30 mm, delta +-1.5 rad) reports residuals
     below the bounds of tests/test_suspension_fit.py::test_cubic_fit_residuals on every corner."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from mltp.config import build_car, read_car_file
 from mltp.config.build import build_suspension
@@ -29,6 +30,7 @@ def arc_frames(n=8, radius=20.0) -> TrackFrames:
                        np.full(n + 1, 4.0), np.full(n + 1, 4.0))
 
 
+@pytest.mark.slow
 def test_dt_to_aba_places_the_car_on_the_ribbon():
     """The static mapping (balance=False)."""
     cf = read_car_file(CAR_FILE)
@@ -67,6 +69,7 @@ def test_dt_to_aba_places_the_car_on_the_ribbon():
     assert traj.zc.shape == (m - 1, 3, 0) and traj.zn.shape == (m, 0)
 
 
+@pytest.mark.slow
 def test_balanced_mapping_is_in_quasi_static_equilibrium():
     """balance=True: steady left-hand cornering at 0.8 g; every point (nodes and collocation points,
     each on the road plane the transcription gives it) has zero heave, roll, pitch and unsprung

@@ -193,6 +193,7 @@ def _tyre_potential(k: float, e: float, d):
     return (u**2 / 4 + (u * ca.sqrt(u**2 + e**2) + e**2 * ca.asinh(u / e)) / 4) / k
 
 
+@pytest.mark.slow
 def test_energy_conservation_without_dissipation(car_and_suspension):
     """Frictionless tyres, no dampers, no aero, no torques: kinetic + gravity + spring + tyre
     energy is conserved by the ABA with fitted joints (relative drift < 1e-6 over 1 s)."""

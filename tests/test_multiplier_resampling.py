@@ -52,6 +52,7 @@ def test_the_same_mesh_gives_the_same_multipliers(car, scheme, track):
     np.testing.assert_allclose(lam_g, out.lam_g, rtol=0, atol=1e-15)
 
 
+@pytest.mark.slow
 def test_coarse_multipliers_approximate_the_fine_optimum(car):
     """From N = 40 to N = 80 the resampled multipliers of the collocation rows match the N = 80
     optimum's after the factor rho = 1/2: a least-squares factor within 10 % of 1 (it is near 2 without
@@ -70,6 +71,7 @@ def test_coarse_multipliers_approximate_the_fine_optimum(car):
     assert out_f.lam_w[i_vx] == pytest.approx(lam_w[i_vx], rel=0.1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("graded", [False, True])
 def test_dual_warm_start_reaches_the_fine_optimum_in_fewer_iterations(car, graded):
     """The fine mesh started from the coarse solution, primal and dual (`start_multipliers`), keeps the
@@ -96,6 +98,7 @@ def test_dual_warm_start_reaches_the_fine_optimum_in_fewer_iterations(car, grade
     assert dual.iterations < primal.iterations, (dual.iterations, primal.iterations)
 
 
+@pytest.mark.slow
 def test_inconsistent_multipliers_are_dropped(car):
     """Multipliers far from stationary at the start (the coarse ones times 100) are not used."""
     coarse, model, _, out_c = _solved(car, 40)

@@ -47,6 +47,7 @@ def assert_png(path: Path, pixels=PIXELS) -> None:
     assert np.ptp(image[..., :3]) > 0.5, f"{path.name} is blank"
 
 
+@pytest.mark.slow
 def test_plot_result_writes_every_figure(solved, tmp_path):
     written = plot_result([solved], tmp_path / "figs")
     assert [p.name for p in written] == [f"{name}.png" for name in RESULT_FIGURES if name not in MULTIBODY_FIGURES]
@@ -121,6 +122,7 @@ def test_default_zoom_is_the_slowest_corner_not_the_start(solved):
     assert lo == s[0] and hi == pytest.approx(s[0] + plots.ZOOM_HALF_WIDTH)
 
 
+@pytest.mark.slow
 def test_gg_and_friction_only_when_the_channels_exist(solved, tmp_path):
     bare = tmp_path / "bare.h5"
     shutil.copy(solved, bare)
@@ -171,6 +173,7 @@ def test_sweep_parameters_are_the_numeric_extra_columns():
     assert sweep_parameters(["file", "status", "lap_time_s", "car.aero.balance", "note"], rows) == ["car.aero.balance"]
 
 
+@pytest.mark.slow
 def test_plot_track_hillclimb(tmp_path):
     out = plot_track(ROOT / "tracks" / "hillclimb.yaml", tmp_path / "track" / "hillclimb.png", nodes=120)
     assert out == tmp_path / "track" / "hillclimb.png"

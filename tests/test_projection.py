@@ -43,6 +43,7 @@ def _residuals(tr, w, p):
     return np.asarray(ca.Function("g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"]])(w, p)).ravel()
 
 
+@pytest.mark.slow
 def test_projected_start_solves_the_vertical_collocation_equations_and_keeps_everything_else(case):
     run, frames = case
     dt, aba = double_track.build(run.car), build_multibody(run)
@@ -75,6 +76,7 @@ def test_projected_start_solves_the_vertical_collocation_equations_and_keeps_eve
     assert not TEST_SOLVER.project_start and none is None and np.array_equal(same, w0)
 
 
+@pytest.mark.slow
 def test_subsystem_of_a_legendre_mesh_includes_the_continuity_rows(case):
     run, frames = case
     aba = build_multibody(run)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 import yaml
 from typer.testing import CliRunner
 
@@ -20,6 +21,7 @@ def _write(path: Path, expected) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_drift_fails_update_fixes(tmp_path):
     path = _write(tmp_path / "b.yaml", 1.0)
     result = runner.invoke(app, ["regress", str(path)])
@@ -53,6 +55,7 @@ def test_project_baselines_load():
     assert {c.model for c in cases} == {"dt", "aba"}  # CI watches both models
 
 
+@pytest.mark.slow
 def test_missing_value_hints_update_and_update_keeps_comments(tmp_path):
     path = tmp_path / "b.yaml"
     path.write_text(

@@ -41,6 +41,7 @@ def sweep_dir(solved) -> Path:
     return folder
 
 
+@pytest.mark.slow
 def test_report_of_files_and_a_sweep(solved, sweep_dir, tmp_path):
     out = write_report([solved, sweep_dir], tmp_path / "out" / "report.html")
     assert out == tmp_path / "out" / "report.html"
@@ -58,6 +59,7 @@ def test_report_of_files_and_a_sweep(solved, sweep_dir, tmp_path):
     assert [p.name for p in out.parent.iterdir()] == ["report.html"]  # no temporary file left behind
 
 
+@pytest.mark.slow
 def test_sweep_without_summary_csv_has_no_sweep_figures(sweep_dir, tmp_path):
     folder = tmp_path / "plain"
     folder.mkdir()

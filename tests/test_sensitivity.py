@@ -59,6 +59,7 @@ def test_sensitivities_are_written_and_only_those_marked(nominal, tmp_path):
         assert f["dt/sensitivities"].attrs["car.aero.cl"] == result.models["dt"].sensitivities["car.aero.cl"]
 
 
+@pytest.mark.slow
 def test_optimum_beats_the_sweep_and_is_stationary(nominal):
     run, solver, _, warm = nominal
     lo, hi = 0.35, 0.55

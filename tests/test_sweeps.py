@@ -109,6 +109,7 @@ def swept(tmp_path_factory):
     return result, out
 
 
+@pytest.mark.slow
 def test_sweep_writes_points_summary_and_figures(swept):
     result, out = swept
     assert result.exit_code == 0, result.output
@@ -145,6 +146,7 @@ def test_sweep_rerun_resumes(swept):
     assert {p: p.stat().st_mtime_ns for p in out.glob("brakes.balance=*.h5")} == stamps
 
 
+@pytest.mark.slow
 def test_a_second_range_extends_the_summary_and_marks_the_best(swept, tmp_path):
     """A second sweep into the same folder: its summary and plot cover the first's points too, in
     parameter order, and the fastest converged point is named (and starred in the plot)."""

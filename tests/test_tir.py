@@ -231,6 +231,7 @@ def _car_with_tir(tmp_path, tir: str) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_car_with_a_tir_file_solves_a_closed_lap(tmp_path):
     (tmp_path / "tyres").mkdir()
     (tmp_path / "tyres" / "mf52.tir").write_text(MF52.read_text())
@@ -271,6 +272,7 @@ def test_tyre_curves_command(tmp_path):
     assert bad.exit_code == 2 and "--loads" in bad.output
 
 
+@pytest.mark.slow
 def test_tyre_plot_command(tmp_path):
     out = tmp_path / "tyre.png"
     result = CliRunner().invoke(app, ["tyre", "plot", str(MF61), "-o", str(out)])

@@ -29,6 +29,7 @@ def _small_problem(car, track: str, scheme: str, N: int = 30, threads: int = 1):
     return tr, w0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", ["radau", "legendre"])
 @pytest.mark.parametrize("track", ["short", "skidpad"])  # open (with a slope and banking) and closed
 def test_block_derivatives_equal_casadi_ad(car, scheme, track):
@@ -54,6 +55,7 @@ def test_block_derivatives_equal_casadi_ad(car, scheme, track):
                                np.asarray(ca.Function("g", [x, tr.nlp["p"]], [g])(w, p)).ravel(), atol=1e-12)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(compiler() is None, reason="no C compiler")
 def test_compiled_threaded_derivatives_equal_the_virtual_machine(car, tmp_path, monkeypatch):
     """The solver's default: residual blocks and their derivatives compiled (host-tuned flags, cached)

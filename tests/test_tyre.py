@@ -129,6 +129,7 @@ def test_combined_slip_reduces_both_forces(car):
     assert f(g_yk) == pytest.approx(math.cos(math.atan(3.0)), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_combined_resultant_stays_near_the_peak(car):
     """The cosine weights of 4.E50-4.E57 are not a friction circle: |(Fx, Fy)| may exceed mu Fz slightly.
 
