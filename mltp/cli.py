@@ -348,7 +348,7 @@ def kinematics(
     car: Path = typer.Argument(..., help="car YAML with a suspension: section"),
     out_dir: Path = typer.Option(Path("figures/kinematics"), "-o", "--out-dir", help="folder for the PNG figures"),
 ) -> None:
-    """Suspension fit quality (eq. 2 cubics) and camber, steer/toe and spring length against travel."""
+    """Suspension fit quality (the cubics of paper equation 2) and camber, steer/toe and spring length against travel."""
     from mltp.results.kinematics_plots import kinematics_report
 
     try:
