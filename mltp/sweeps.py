@@ -196,9 +196,9 @@ class Frontier:
     The next point is the unassigned one nearest (in grid steps) to a solved point, ties broken by the
     distance to the point that worker just finished, then by plan order; it starts from that nearest
     solution. Before anything is solved, the workers start cold at the heads of `seeds` contiguous
-    stretches of the snake order. Because any free worker takes any point, one slow point holds up one
-    worker only, where fixed chains would put it on a chain's critical path. Points already done (files from an earlier run)
-    serve as solved points through their files' trajectories.
+    stretches of the snake order. Any free worker takes any point, so a slow point holds up one worker
+    only. Points whose result files are already in the folder serve as solved points through their
+    trajectories.
     """
 
     def __init__(self, jobs: Sequence[Job], model: str, seeds: int):

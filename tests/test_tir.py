@@ -10,6 +10,7 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 import yaml
@@ -244,7 +245,9 @@ def test_car_with_a_tir_file_solves_a_closed_lap(tmp_path):
     assert Path(loaded.resolved["car"]["tyre"]["tir"]).is_absolute()
     result = CliRunner().invoke(app, ["solve", str(run), "--out", str(tmp_path / "r.h5"), "--quiet"])
     assert result.exit_code == 0, result.output
-    assert car.is_file()
+    with h5py.File(tmp_path / "r.h5") as f:
+        stored = yaml.safe_load(f.attrs["config_yaml"])["car"]["tyre"]
+    assert stored["tir"] == str((tmp_path / "tyres" / "mf52.tir").resolve()) and car.is_file()
 
 
 def test_car_with_a_missing_tir_file_is_an_input_error(tmp_path):
