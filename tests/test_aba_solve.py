@@ -185,9 +185,10 @@ def test_projected_start_reaches_the_same_optimum(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="the N = 40 multibody solve ends in another local optimum (8.8118 s against "
-                   "8.8554 s at N = 80) with an under-resolved roll transient at the corner entry (issue 28, robust "
-                   "multibody solves; docs/performance.md 2026-12-24)")
+@pytest.mark.xfail(strict=True, reason="the N = 40 multibody optimum is not the N = 80 one (its corner-entry roll "
+                   "transient is under-resolved) and moves with the last bits of the expression graph, so the two "
+                   "defects do not compare one solution at two steps (issue 28, robust multibody solves; "
+                   "docs/performance.md 2026-12-24)")
 def test_resimulated_controls_converge_to_the_collocation_states(aba_results):
     """Halving h must shrink the local defects: Radau IIA (3 stages) has order 5 at the nodes for smooth
     ODEs, but h (~0.1 s at N = 40) is longer than the wheel-hop and wheel-spin time constants (7 ms,

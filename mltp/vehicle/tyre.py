@@ -95,7 +95,10 @@ def _formula(b, c, d, e, x):
 
 def mu_x(mf: MagicFormula, fz, gamma):
     """Peak longitudinal friction mu_x (4.E13)."""
-    _, dfz = _load(mf, fz)
+    return _mu_x(mf, _load(mf, fz)[1], gamma)
+
+
+def _mu_x(mf: MagicFormula, dfz, gamma):
     dpi = _pressure(mf)
     gx, _ = _camber(mf, gamma)
     return (mf.pDx1 + mf.pDx2 * dfz) * (1 + mf.ppx3 * dpi + mf.ppx4 * dpi ** 2) * (1 - mf.pDx3 * gx * gx) * mf.LMUX
@@ -103,7 +106,10 @@ def mu_x(mf: MagicFormula, fz, gamma):
 
 def slip_stiffness(mf: MagicFormula, fz):
     """Longitudinal slip stiffness K_x,kappa = dFx0/dkappa at kappa + S_Hx = 0 (4.E15)."""
-    _, dfz = _load(mf, fz)
+    return _slip_stiffness(mf, fz, _load(mf, fz)[1])
+
+
+def _slip_stiffness(mf: MagicFormula, fz, dfz):
     dpi = _pressure(mf)
     return fz * (mf.pKx1 + mf.pKx2 * dfz) * ca.exp(mf.pKx3 * dfz) * (1 + mf.ppx1 * dpi + mf.ppx2 * dpi ** 2) * mf.LKX
 
@@ -121,15 +127,15 @@ def _file_angles(mf: MagicFormula, alpha, gamma):
 
 def pure_longitudinal(mf: MagicFormula, fz, kappa, gamma):
     """Fx0(Fz, kappa, gamma), pure longitudinal slip (4.E9-4.E18)."""
-    return _fx0(mf, fz, kappa, _file_angles(mf, 0.0, gamma)[1])
+    return _fx0(mf, fz, _load(mf, fz)[1], kappa, _file_angles(mf, 0.0, gamma)[1])
 
 
-def _fx0(mf: MagicFormula, fz, kappa, gamma):
-    _, dfz = _load(mf, fz)
+def _fx0(mf: MagicFormula, fz, dfz, kappa, gamma):
+    """Fx0 in the file's angles; dfz, the load change of 4.E2, is built once per wheel."""
     kappa_x = kappa + (mf.pHx1 + mf.pHx2 * dfz) * mf.LHX if (mf.pHx1 or mf.pHx2) else kappa
     c_x = mf.pCx1 * mf.LCX
-    d_x = mu_x(mf, fz, gamma) * fz
-    k_x = slip_stiffness(mf, fz)
+    d_x = _mu_x(mf, dfz, gamma) * fz
+    k_x = _slip_stiffness(mf, fz, dfz)
     e_x = (mf.pEx1 + mf.pEx2 * dfz + mf.pEx3 * dfz * dfz) * mf.LEX
     if mf.pEx4:
         e_x = e_x * (1 - mf.pEx4 * _sign(kappa_x, SIGN_SHARE * d_x / k_x))
@@ -141,7 +147,10 @@ def _fx0(mf: MagicFormula, fz, kappa, gamma):
 
 def mu_y(mf: MagicFormula, fz, gamma):
     """Peak lateral friction mu_y (4.E23)."""
-    _, dfz = _load(mf, fz)
+    return _mu_y(mf, _load(mf, fz)[1], gamma)
+
+
+def _mu_y(mf: MagicFormula, dfz, gamma):
     dpi = _pressure(mf)
     _, gy = _camber(mf, gamma)
     return (mf.pDy1 + mf.pDy2 * dfz) * (1 + mf.ppy3 * dpi + mf.ppy4 * dpi ** 2) * (1 - mf.pDy3 * gy * gy) * mf.LMUY
@@ -164,7 +173,10 @@ def lateral_shifts(mf: MagicFormula, fz, gamma, k_y):
     """The horizontal and vertical shifts (S_Hy, S_Vy) of the lateral formula (4.E27-4.E29):
     MF 6.1 shifts the curve so that the camber thrust at zero slip is K_y,gamma0 gamma*; MF 5.2
     adds pVy3 Fz gamma at every slip and shifts by pHy3 gamma."""
-    _, dfz = _load(mf, fz)
+    return _lateral_shifts(mf, fz, _load(mf, fz)[1], gamma, k_y)
+
+
+def _lateral_shifts(mf: MagicFormula, fz, dfz, gamma, k_y):
     _, gy = _camber(mf, gamma)
     s_h = (mf.pHy1 + mf.pHy2 * dfz) * mf.LHY
     s_v = fz * (mf.pVy1 + mf.pVy2 * dfz) * mf.LVY
@@ -178,17 +190,17 @@ def lateral_shifts(mf: MagicFormula, fz, gamma, k_y):
 
 def pure_lateral(mf: MagicFormula, fz, alpha, gamma):
     """Fy0(Fz, alpha, gamma), pure lateral slip (4.E19-4.E30)."""
-    return _fy0(mf, fz, *_file_angles(mf, alpha, gamma))
+    return _fy0(mf, fz, _load(mf, fz)[1], *_file_angles(mf, alpha, gamma))
 
 
-def _fy0(mf: MagicFormula, fz, alpha, gamma):
-    _, dfz = _load(mf, fz)
+def _fy0(mf: MagicFormula, fz, dfz, alpha, gamma):
+    """Fy0 in the file's angles; dfz as in `_fx0`."""
     _, gy = _camber(mf, gamma)
     k_y = cornering_stiffness(mf, fz, gamma)
-    s_h, s_v = lateral_shifts(mf, fz, gamma, k_y)
+    s_h, s_v = _lateral_shifts(mf, fz, dfz, gamma, k_y)
     alpha_y = _slip(mf, alpha) + s_h
     c_y = mf.pCy1 * mf.LCY
-    d_y = mu_y(mf, fz, gamma) * fz
+    d_y = _mu_y(mf, dfz, gamma) * fz
     e_y = mf.pEy1 + mf.pEy2 * dfz
     if mf.version == "61" and mf.pEy5:
         e_y = e_y * (1 + mf.pEy5 * gy * gy)
@@ -212,11 +224,10 @@ def _weight(b, c, e, x, shift):
 
 def combined_weights(mf: MagicFormula, fz, kappa, alpha, gamma):
     """Weighting functions (G_xa, G_yk) of combined slip (4.E50-4.E63)."""
-    return _weights(mf, fz, kappa, *_file_angles(mf, alpha, gamma))
+    return _weights(mf, _load(mf, fz)[1], kappa, *_file_angles(mf, alpha, gamma))
 
 
-def _weights(mf: MagicFormula, fz, kappa, alpha, gamma):
-    _, dfz = _load(mf, fz)
+def _weights(mf: MagicFormula, dfz, kappa, alpha, gamma):
     _, gy = _camber(mf, gamma)
     tan_alpha = _slip(mf, alpha)
     b_xa = (mf.rBx1 + mf.rBx3 * gy * gy if mf.rBx3 else mf.rBx1) * ca.cos(ca.atan(mf.rBx2 * kappa)) * mf.LXAL
@@ -230,22 +241,22 @@ def _weights(mf: MagicFormula, fz, kappa, alpha, gamma):
     return g_xa, g_yk
 
 
-def _kappa_induced_side_force(mf: MagicFormula, fz, kappa, alpha, gamma):
+def _kappa_induced_side_force(mf: MagicFormula, fz, dfz, kappa, alpha, gamma):
     """S_Vyk, the side force that longitudinal slip induces under camber or conicity (4.E66-4.E67)."""
-    _, dfz = _load(mf, fz)
     _, gy = _camber(mf, gamma)
-    d_v = mu_y(mf, fz, gamma) * fz * (mf.rVy1 + mf.rVy2 * dfz + mf.rVy3 * gy) * ca.cos(ca.atan(mf.rVy4 * _slip(mf, alpha)))
+    d_v = _mu_y(mf, dfz, gamma) * fz * (mf.rVy1 + mf.rVy2 * dfz + mf.rVy3 * gy) * ca.cos(ca.atan(mf.rVy4 * _slip(mf, alpha)))
     return d_v * ca.sin(mf.rVy5 * ca.atan(mf.rVy6 * kappa)) * mf.LVYKA
 
 
 def magic_formula(mf: MagicFormula, fz, kappa, alpha, gamma):
     """Combined-slip tyre forces (Fx, Fy) in the wheel frame for a (positive) vertical load fz."""
     alpha, gamma = _file_angles(mf, alpha, gamma)
-    g_xa, g_yk = _weights(mf, fz, kappa, alpha, gamma)
-    fx = g_xa * _fx0(mf, fz, kappa, gamma)
-    fy = g_yk * _fy0(mf, fz, alpha, gamma)
+    _, dfz = _load(mf, fz)
+    g_xa, g_yk = _weights(mf, dfz, kappa, alpha, gamma)
+    fx = g_xa * _fx0(mf, fz, dfz, kappa, gamma)
+    fy = g_yk * _fy0(mf, fz, dfz, alpha, gamma)
     if mf.rVy1 or mf.rVy2 or mf.rVy3:
-        fy = fy + _kappa_induced_side_force(mf, fz, kappa, alpha, gamma)
+        fy = fy + _kappa_induced_side_force(mf, fz, dfz, kappa, alpha, gamma)
     return fx, fy
 
 
