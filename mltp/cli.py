@@ -5,6 +5,7 @@ Exit codes: 0 solved and converged; 1 the solver did not converge (the result is
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -20,7 +21,7 @@ from rich.table import Table
 from mltp import interrupt
 from mltp.atomic import replacing
 from mltp.config import InputError, json_schema, load_run
-from mltp.config.errors import Problem
+from mltp.config.errors import OVERRIDE_SOURCE, Problem
 from mltp.track.ribbon import TrackError
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
@@ -40,11 +41,25 @@ def _fail_input(error: Exception) -> None:
     raise typer.Exit(2)
 
 
-def _load(config: Path, overrides: list[str]):
+def _load(config: Path, overrides: list[str], options: dict[str, str] | None = None):
+    """The run; `options` maps a run-config key to the command-line option that set it (`--nodes`
+    sets mesh.nodes), so that a problem with it names the option."""
+    options = options or {}
     try:
         return load_run(config, overrides)
     except InputError as e:
-        _fail_input(e)
+        _fail_input(InputError([dataclasses.replace(p, source=options[p.key], key="")
+                                if p.source == OVERRIDE_SOURCE and p.key in options else p for p in e.problems]))
+
+
+def _check_out(target: Path, inputs: list[Path]) -> None:
+    """An output file may not be an input, a folder, or below a file."""
+    resolved = target.resolve()
+    folder = next(p for p in resolved.parents if p.exists())
+    if any(resolved == Path(p).resolve() for p in inputs) or target.is_dir() or not folder.is_dir():
+        _fail_input(InputError([Problem(source="--out", key="", value=str(target),
+                                        expected="a result path that is neither an input file nor a folder, "
+                                                 "in a folder")]))
 
 
 class _IpoptProgress:
@@ -113,18 +128,19 @@ def solve(
     from mltp.pipeline import solve_case
     from mltp.results.h5io import read_summary, write_result
 
+    from mltp.pipeline import MODELS
+
     overrides = list(set_)
     if nodes is not None:
         overrides += [f"mesh.nodes={nodes}", "mesh.spacing_m=null"]
-    run = _load(config, overrides)
+    if model is not None and model not in MODELS:
+        _fail_input(InputError([Problem(source="--model", key="", value=model, expected=f"one of {', '.join(MODELS)}")]))
+    run = _load(config, overrides, {"mesh.nodes": "--nodes"} if nodes is not None else None)
     if warm_start is not None and not warm_start.is_file():
         _fail_input(InputError([Problem(source="--warm-start", key="", value=str(warm_start),
                                         expected="an existing mltp result file (.h5)")]))
     target = out_file or Path("results") / f"{config.stem}.h5"
-    inputs = [config, run.car_source, run.track_source] + ([warm_start] if warm_start is not None else [])
-    if any(target.resolve() == Path(p).resolve() for p in inputs) or target.is_dir():
-        _fail_input(InputError([Problem(source="--out", key="", value=str(target),
-                                        expected="a result path that is neither an input file nor a folder")]))
+    _check_out(target, [config, run.car_source, run.track_source] + ([warm_start] if warm_start is not None else []))
     opt = _parse_optimize(optimize) if optimize is not None else None
     if opt is not None:  # both bounds must be values the key may take
         for bound in (opt.lo, opt.hi):
@@ -394,8 +410,10 @@ def check_energy(
             with h5py.File(result, "r") as f:
                 model = "aba" if "aba" in f else "dt"
         audit = audit_file(result, model)
-    except (InputError, ValueError, KeyError, OSError) as e:
+    except InputError as e:
         _fail_input(e)
+    except (ValueError, KeyError, OSError) as e:
+        _fail_input(InputError([Problem(source=str(result), key="", expected=f"an mltp result file ({e})")]))
     road = audit.work.get("road", 0.0)
     ok = (abs(audit.relative(audit.residual)) <= ENERGY_BALANCE_LIMIT
           and abs(audit.relative(road)) <= ROAD_WORK_LIMIT
@@ -682,10 +700,11 @@ def sweep(
     """Parameter study over setup parameters: one HDF5 per point, summary.csv/.h5 and figures."""
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
 
-    from mltp.sweeps import parse_axis, run_sweep
+    from mltp.sweeps import check_plan, parse_axis, run_sweep
 
     try:
         axes = [parse_axis(text) for text in set_]
+        check_plan(axes, out_dir, model)
     except InputError as e:
         _fail_input(e)
     if workers is not None and workers < 1:

@@ -513,6 +513,19 @@ MAX_POINTS = 10_000
 PointCallback = Callable[[Outcome, int, int], None]  # (outcome, points finished, points to solve)
 
 
+def check_plan(axes: Sequence[Axis], out_dir: Path, model: str) -> None:
+    """What can be refused before any point is prepared: the model, the number of points, the folder."""
+    if model not in ("dt", "aba"):
+        raise InputError([Problem("--model", "", "dt or aba", value=model)])
+    points = int(np.prod([len(a.values) for a in axes], dtype=float))
+    if not 2 <= points <= MAX_POINTS:
+        raise InputError([Problem("--set", ", ".join(a.key for a in axes),
+                                  f"a sweep of 2 to {MAX_POINTS:,} points (for one value: mltp solve --set KEY=VALUE)",
+                                  value=f"{points:,} points")])
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InputError([Problem(str(out_dir), "", "a folder for the sweep's files (this is a file)")])
+
+
 def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str = "dt",
               base_overrides: Sequence[str] = (), workers: int | None = None, scheduler: str | None = None,
               on_point: PointCallback | None = None, plot: bool = True) -> SweepResult:
@@ -522,14 +535,7 @@ def run_sweep(config: Path, axes: Sequence[Axis], out_dir: Path, *, model: str =
     number of chains (default: one per Dask worker)."""
     from mltp.results.plots import plot_sweep, sweep_parameters
 
-    if model not in ("dt", "aba"):
-        raise InputError([Problem("--model", "", "dt or aba", value=model)])
-    points = int(np.prod([len(a.values) for a in axes], dtype=float))
-    if not 2 <= points <= MAX_POINTS:
-        raise InputError([Problem("--set", "", f"a sweep of 2 to {MAX_POINTS:,} points (for one value: mltp "
-                                               f"solve --set KEY=VALUE)", value=f"{points:,} points")])
-    if out_dir.exists() and not out_dir.is_dir():
-        raise InputError([Problem(str(out_dir), "", "a folder for the sweep's files (this is a file)")])
+    check_plan(axes, out_dir, model)
     jobs = prepare(config, axes, out_dir, model=model, base_overrides=base_overrides)
     pending = [j for j in jobs if not j.done]
     client = connect(scheduler) if scheduler is not None and pending else None

@@ -27,7 +27,8 @@ OVERRIDE_SOURCE = "--set"  # the source of problems in command-line overrides
 
 
 def show_value(value: Any, limit: int = 60) -> str:
-    """A short YAML-like rendering of a value for error messages."""
+    """A short YAML-like rendering of a value for error messages; a longer one keeps its start and
+    its end (a path's file name), the middle cut."""
     if isinstance(value, str):
         text = repr(value)
     elif isinstance(value, (bool, int, float)) or value is None:
@@ -37,7 +38,10 @@ def show_value(value: Any, limit: int = 60) -> str:
             text = yaml.safe_dump(value, default_flow_style=True, width=10_000).strip()
         except yaml.YAMLError:
             text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    if len(text) <= limit:
+        return text
+    head = (limit - 3) // 2
+    return text[:head] + "..." + text[len(text) - (limit - 3 - head):]
 
 
 @dataclass(frozen=True)
