@@ -11,7 +11,7 @@ then a Markdown table (also written to --out DIR/bench_cars_MODEL.md with the BE
 plot of wall time per km and lap times, bench_cars_MODEL.png). Cases run in --workers processes
 side by side.
 Usage: python benchmarks/bench_cars.py [--cars fsae,gt] [--tracks Monza,berlin_2018] [--workers 1]
-       [--model dt|aba] [--spacing 3] [--max-wall SECONDS] [--out DIR]
+       [--model dt|aba] [--spacing 3] [--max-wall SECONDS] [--ipopt OPTION=VALUE] [--out DIR]
 """
 from __future__ import annotations
 
@@ -48,13 +48,14 @@ def track_files(folder: Path, names: set[str] | None) -> list[Path]:
     return out
 
 
-def run_case(car: Path, track: Path, folder: Path, spacing: float, model: str, max_wall: float) -> dict:
+def run_case(car: Path, track: Path, folder: Path, spacing: float, model: str, max_wall: float,
+             ipopt: dict | None = None) -> dict:
     from mltp.config import load_run
     from mltp.pipeline import solve_case
     from mltp.vehicle.scales import top_speed
     cfg = {"car": str(car), "track": str(track), "model": model,
            "mesh": {"spacing_m": spacing, "placement": "uniform", "degree": 3},
-           "solver": {"max_wall_time_s": max_wall}}
+           "solver": {"max_wall_time_s": max_wall, **({"ipopt_options": ipopt} if ipopt else {})}}
     path = folder / f"run_{car.stem}_{track.stem}.yaml"
     path.write_text(yaml.safe_dump(cfg))
     run = load_run(path)
@@ -125,7 +126,10 @@ def main() -> int:
     ap.add_argument("--model", choices=("dt", "aba"), default="dt")
     ap.add_argument("--max-wall", type=float, default=1800.0, help="wall-time limit of each IPOPT solve [s]")
     ap.add_argument("--out", type=Path, default=ROOT / "results" / "bench_cars")
+    ap.add_argument("--ipopt", action="append", default=[], metavar="OPTION=VALUE",
+                    help="an IPOPT option for every solve (solver.ipopt_options), repeatable")
     args = ap.parse_args()
+    ipopt = {k: yaml.safe_load(v) for k, v in (item.split("=", 1) for item in args.ipopt)}
     if not DATA.is_dir():
         print(f"note: {DATA} absent: no circuits to run", file=sys.stderr)
         return 0
@@ -140,7 +144,8 @@ def main() -> int:
         cases = [(car, track) for track in tracks for car in cars]
         rows = []
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
-            futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model, args.max_wall) for car, track in cases]
+            futures = [pool.submit(run_case, car, track, folder, args.spacing, args.model, args.max_wall, ipopt)
+                       for car, track in cases]
             with (args.out / f"bench_cars_{args.model}.log").open("w") as log:
                 for future in futures:
                     rows.append(future.result())
