@@ -24,6 +24,7 @@ Usage: python benchmarks/bench_aba.py [--spacing 1.0] [--starts warm,cold] [--tr
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import re
 import sys
 import tempfile
@@ -67,6 +68,16 @@ def kkt_fields(log: Path) -> str:
     trials = TRIAL_FACTORIZATIONS.findall(text)
     return (f" kkt_s={float(found[-1]):.1f}" if found else "") + \
         (f" factorizations={sum(map(int, trials))}" if trials else "")
+
+
+def with_ipopt_log(run, log: Path):
+    """`run` with IPOPT writing its log and timing statistics to `log`: file options, which a run
+    config may not set (`mltp.config.ipopt_whitelist`), given here to the solver settings directly."""
+    solver = run.settings.solver
+    options = {**solver.extra_options, "output_file": str(log), "file_print_level": LOG_LEVEL,
+               "print_timing_statistics": "yes"}
+    settings = dataclasses.replace(run.settings, solver=dataclasses.replace(solver, extra_options=options))
+    return dataclasses.replace(run, settings=settings)
 
 
 def _line(model, name, m, wall, start, kkt=""):
@@ -133,12 +144,10 @@ def main() -> int:
             log = folder / f"{key}_ipopt.txt"  # each solve rewrites it: it ends with the last one's statistics
             cfg = {"car": str(ROOT / "cars" / "fsae.yaml"), "track": str(tracks[key]), "model": "aba",
                    "mesh": {"spacing_m": args.spacing, "placement": "uniform"}, "start": {"speed_mps": 15.0},
-                   "solver": {"project_multibody_start": args.project_start,
-                              "ipopt_options": {"output_file": str(log), "file_print_level": LOG_LEVEL,
-                                                "print_timing_statistics": "yes"}}}
+                   "solver": {"project_multibody_start": args.project_start}}
             path = folder / f"{key}.yaml"
             path.write_text(yaml.safe_dump(cfg))
-            run = load_run(path, overrides=args.set)
+            run = with_ipopt_log(load_run(path, overrides=args.set), log)
             if "warm" in starts:
                 t0 = time.perf_counter()
                 result = solve_case(run, model="aba", progress=_progress)

@@ -91,7 +91,10 @@ class _ProgressCallback(ca.Callback):
 
 
 #: IPOPT's starts: "cold" (barrier 0.1, the start pushed 1e-2 into its bounds, least-squares duals),
-#: "warm" (the given primal and dual point, barrier 1e-4), "primal" (the warm options with zero
+#: "warm" (the given primal and dual point, barrier 1e-4 decreased monotonically: the Fiacco-McCormick
+#: rule of Waechter and Biegler 2006, sec. 2.1, rather than the adaptive rule that re-chooses the
+#: barrier from the complementarity of each iterate, so a start near the optimum is not pulled back
+#: to a larger barrier; see docs/performance.md), "primal" (the warm options with zero
 #: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`) and
 #: "pushed" (the primal options with the start pushed PUSHED_BOUND_PUSH into its bounds)
 STARTS = ("cold", "warm", "primal", "pushed")
@@ -142,6 +145,7 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         opts.update({
             "ipopt.warm_start_init_point": "yes",
             "ipopt.mu_init": 1e-4,
+            "ipopt.mu_strategy": "monotone",
             "ipopt.warm_start_bound_push": 1e-6,
             "ipopt.warm_start_slack_bound_push": 1e-6,
             "ipopt.warm_start_mult_bound_push": 1e-6,
