@@ -91,13 +91,16 @@ class _ProgressCallback(ca.Callback):
 
 
 #: IPOPT's starts: "cold" (barrier 0.1, the start pushed 1e-2 into its bounds, least-squares duals),
-#: "warm" (the given primal and dual point, barrier 1e-4 decreased monotonically: the Fiacco-McCormick
-#: rule of Waechter and Biegler 2006, sec. 2.1, rather than the adaptive rule that re-chooses the
-#: barrier from the complementarity of each iterate, so a start near the optimum is not pulled back
-#: to a larger barrier; see docs/performance.md), "primal" (the warm options with zero
-#: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`) and
-#: "pushed" (the primal options with the start pushed PUSHED_BOUND_PUSH into its bounds)
-STARTS = ("cold", "warm", "primal", "pushed")
+#: "warm" (the given primal and dual point, barrier 1e-4), "primal" (the warm options with zero
+#: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`),
+#: "mapped" (the primal options with the barrier decreased monotonically, for a start not solved on
+#: this NLP: mapped from another model or resampled from another mesh) and "pushed" (the mapped
+#: options with the start pushed PUSHED_BOUND_PUSH into its bounds). The monotone barrier (the
+#: Fiacco-McCormick rule of Waechter and Biegler 2006, sec. 2.1) keeps such a start from being
+#: pulled back to a larger barrier by the adaptive rule, which re-chooses it from each iterate's
+#: complementarity; from this NLP's own earlier solution the adaptive rule does better (see
+#: docs/performance.md).
+STARTS = ("cold", "warm", "primal", "mapped", "pushed")
 
 #: How far the "pushed" start is pushed into its bounds, for primal and dual variables alike (IPOPT's
 #: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP: the
@@ -145,13 +148,14 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         opts.update({
             "ipopt.warm_start_init_point": "yes",
             "ipopt.mu_init": 1e-4,
-            "ipopt.mu_strategy": "monotone",
             "ipopt.warm_start_bound_push": 1e-6,
             "ipopt.warm_start_slack_bound_push": 1e-6,
             "ipopt.warm_start_mult_bound_push": 1e-6,
         })
-    if start in ("primal", "pushed"):
+    if start in ("primal", "mapped", "pushed"):
         opts["ipopt.max_resto_iter"] = PRIMAL_MAX_RESTO_ITER
+    if start in ("mapped", "pushed"):
+        opts["ipopt.mu_strategy"] = "monotone"
     if start == "pushed":
         opts.update({f"ipopt.warm_start_{k}bound_push": PUSHED_BOUND_PUSH for k in ("", "slack_", "mult_")})
     opts.update({f"ipopt.{k}": v for k, v in settings.extra_options.items()})
@@ -218,7 +222,7 @@ class Solver:
 
     def solve(self, w0: np.ndarray, p: np.ndarray, *, lam_w0: np.ndarray | None = None,
               lam_g0: np.ndarray | None = None, primal_warm: bool = False, pushed: bool = False,
-              progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
+              mapped: bool = False, progress: Callable[[IterationInfo], None] | None = None) -> SolverOutput:
         """Primal start w0; with lam_g0 (and lam_w0) the warm-start options and the multipliers are used.
 
         `primal_warm=True` without multipliers takes the warm-start options with zero multipliers:
@@ -227,17 +231,17 @@ class Solver:
         re-estimating the duals by least squares, whose large, wrong values force heavy Hessian
         regularisation and drive the barrier parameter up (see docs/performance.md). Such a start
         stops after PRIMAL_MAX_RESTO_ITER successive restoration iterations, for the caller to retry
-        cold. With `pushed` as well (a start still some way from this NLP's optimum: a coarser
-        mesh's solution or a mapped one) the start is pushed PUSHED_BOUND_PUSH into its bounds,
-        primal and dual."""
+        cold. `mapped` (a start not solved on this NLP) keeps the barrier monotone; with `pushed` as
+        well (a start still some way from this NLP's optimum: a coarser mesh's solution or a mapped
+        one) the start is pushed PUSHED_BOUND_PUSH into its bounds, primal and dual."""
         pb = self.problem
         if lam_g0 is not None:
             start = "warm"
         elif primal_warm:
-            start = "pushed" if pushed else "primal"
+            start = "pushed" if pushed else "mapped" if mapped else "primal"
         else:
             start = "cold"
-        if start in ("primal", "pushed"):
+        if start in ("primal", "mapped", "pushed"):
             lam_g0 = np.zeros(len(pb.lbg))
         solver, callback, forward = self._instance(start)
         callback.restart(pb.lbg, pb.ubg)
