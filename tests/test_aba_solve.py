@@ -252,21 +252,18 @@ def test_coarse_levels_stop_at_looser_tolerances_unless_the_user_set_them():
 
 @pytest.mark.slow
 def test_mesh_ladder_solves_the_coarse_mesh_and_starts_the_fine_one_from_it(tmp_path):
-    """The demo at N = 160 (its curvature placement, 1.8 m): a coarse spacing of 5 m (the former
-    default; the default 2.5 m opens none here) opens one coarse level, N = 80, whose solution
-    (resampled) starts N = 160 instead of the mapped double-track. The result records the ladder, and
-    the fine mesh reaches the optimum of the direct start (ladder off) in fewer iterations: measured
-    8.8231369 s both, 19 iterations after the coarse level's 28 (stopped at `level_settings`; 25
-    after 31 at the run's tolerances), against 36. Both meshes resolve the vertical dynamics (the
-    sector-time test). On the unresolved uniform
-    N = 40 to 80 (3.6-7.2 m) the ladder ended in another local optimum once the MUMPS ordering changed
-    (9.2085 against the direct 9.1887 s, measured): the ladder's level on the 2 km sectors at 1 m is
-    2 m."""
+    """The demo at N = 160 (its curvature placement, 1.8 m): a coarse spacing of 5 m (the default
+    2.5 m opens none here) opens one coarse level, N = 80, whose solution (resampled) starts N = 160
+    instead of the mapped double-track. The result records the ladder, and the fine mesh reaches the
+    optimum of the direct start (ladder off) in fewer iterations. Both meshes resolve the vertical
+    dynamics; on the unresolved uniform N = 40 to 80 the two starts can end in different local
+    optima (docs/performance.md)."""
     paths = {}
     for name, extra in (("ladder", ["--set", "solver.multibody_coarse_spacing_m=5"]),
                         ("direct", ["--set", "solver.multibody_coarse_spacing_m=null"])):
         paths[name] = tmp_path / f"{name}.h5"
-        result = invoke("solve", DEMO, "--model", "aba", "--nodes", 160, "--out", paths[name], "--quiet", *extra)
+        result = invoke("solve", DEMO, "--model", "aba", "--nodes", 160, "--out", paths[name], "--quiet", *extra,
+                        "--set", "solver.tol=1e-8")  # both optima to well within the 1e-6 compared
         assert result.exit_code == 0, result.output
     with h5py.File(paths["ladder"]) as f, h5py.File(paths["direct"]) as g:
         ladder, direct = f["aba"], g["aba"]
