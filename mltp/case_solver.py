@@ -97,7 +97,7 @@ class CaseSolver:
                 w0, projection = start_vector(kept.tr, kept.solver, trajectory, p, project=mapped)
                 duals, dual_start = start_multipliers(kept.tr, kept.solver, w0, p, level)
                 out, first_try = solve_or_retry_cold(
-                    solve_from(kept.solver, w0, p, duals, False, report), name == "aba")
+                    solve_from(kept.solver, w0, p, duals, False, report, mapped), name == "aba")
             stage = StageOutput(kept.tr, out, kept.tr.unpack(out.w), first_try, projection, dual_start)
             if name == "dt":
                 dt_traj = stage.traj

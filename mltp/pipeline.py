@@ -216,7 +216,7 @@ def _multibody_stage(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_s
     else:
         guess, info, source = multibody_start(run, frames, dt, dt_stage.traj, aba, p, progress)
     return solve_stage(aba, run.car, frames, settings, guess, p, "aba", progress, primal_warm=True,
-                  project=earlier is None, source=source), info
+                  project=earlier is None, source=source, mapped=earlier is None), info
 
 
 def _solve_multibody(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_stage: StageOutput,

@@ -92,15 +92,15 @@ class _ProgressCallback(ca.Callback):
 
 #: IPOPT's starts: "cold" (barrier 0.1, the start pushed 1e-2 into its bounds, least-squares duals),
 #: "warm" (the given primal and dual point, barrier 1e-4), "primal" (the warm options with zero
-#: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`),
-#: "mapped" (the primal options with the barrier decreased monotonically, for a start not solved on
-#: this NLP: mapped from another model or resampled from another mesh) and "pushed" (the mapped
-#: options with the start pushed PUSHED_BOUND_PUSH into its bounds). The monotone barrier (the
+#: duals, and at most PRIMAL_MAX_RESTO_ITER successive restoration iterations; see `Solver.solve`);
+#: for a start not solved on this NLP (mapped from another model or resampled from another mesh)
+#: "resampled" (warm) and "mapped" (primal) decrease the barrier monotonically, and "pushed" (the
+#: mapped options) pushes the start PUSHED_BOUND_PUSH into its bounds. The monotone barrier (the
 #: Fiacco-McCormick rule of Waechter and Biegler 2006, sec. 2.1) keeps such a start from being
 #: pulled back to a larger barrier by the adaptive rule, which re-chooses it from each iterate's
 #: complementarity; from this NLP's own earlier solution the adaptive rule does better (see
 #: docs/performance.md).
-STARTS = ("cold", "warm", "primal", "mapped", "pushed")
+STARTS = ("cold", "warm", "resampled", "primal", "mapped", "pushed")
 
 #: How far the "pushed" start is pushed into its bounds, for primal and dual variables alike (IPOPT's
 #: warm_start_*bound_push). It is for starts that are not yet the optimum of this NLP: the
@@ -154,7 +154,7 @@ def ipopt_options(settings: SolverSettings, start: str) -> dict:
         })
     if start in ("primal", "mapped", "pushed"):
         opts["ipopt.max_resto_iter"] = PRIMAL_MAX_RESTO_ITER
-    if start in ("mapped", "pushed"):
+    if start in ("resampled", "mapped", "pushed"):
         opts["ipopt.mu_strategy"] = "monotone"
     if start == "pushed":
         opts.update({f"ipopt.warm_start_{k}bound_push": PUSHED_BOUND_PUSH for k in ("", "slack_", "mult_")})
@@ -231,12 +231,12 @@ class Solver:
         re-estimating the duals by least squares, whose large, wrong values force heavy Hessian
         regularisation and drive the barrier parameter up (see docs/performance.md). Such a start
         stops after PRIMAL_MAX_RESTO_ITER successive restoration iterations, for the caller to retry
-        cold. `mapped` (a start not solved on this NLP) keeps the barrier monotone; with `pushed` as
-        well (a start still some way from this NLP's optimum: a coarser mesh's solution or a mapped
+        cold. `mapped` (a start not solved on this NLP, with or without multipliers) keeps the
+        barrier monotone; with `pushed` as well (a start still some way from this NLP's optimum: a coarser mesh's solution or a mapped
         one) the start is pushed PUSHED_BOUND_PUSH into its bounds, primal and dual."""
         pb = self.problem
         if lam_g0 is not None:
-            start = "warm"
+            start = "resampled" if mapped else "warm"
         elif primal_warm:
             start = "pushed" if pushed else "mapped" if mapped else "primal"
         else:

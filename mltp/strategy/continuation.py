@@ -72,7 +72,7 @@ def solve_model(model: VehicleModel, car: CarParams, ribbon: Ribbon, frames: Tra
     else:
         guess = cold_trajectory(model, car, frames, col, v0)
     return solve_stage(model, car, frames, settings, guess, p, model.name, progress, primal_warm=primal_warm,
-                  pushed=primal_warm, source=coarse), info
+                  pushed=primal_warm, source=coarse, mapped=coarse is not None), info
 
 
 def coarse_settings(settings: RunSettings) -> RunSettings:
@@ -132,7 +132,7 @@ def multibody_start(run: LoadedRun, frames: TrackFrames, dt: VehicleModel, dt_tr
         else:
             guess = resample(traj, s, col, level.s, col)
         stage = solve_stage(aba, run.car, level, level_settings(settings), guess, p, f"aba {n} intervals", progress,
-                       primal_warm=True, project=True, pushed=True, source=last)
+                       primal_warm=True, project=True, pushed=True, source=last, mapped=True)
         if traj is None:
             info.update({f"ladder_{k}": v for k, v in projection_attrs(stage.projection).items()})
         iterations.append(stage.out.iterations)

@@ -47,15 +47,15 @@ def transcribe_stage(model: VehicleModel, car: CarParams, frames: TrackFrames, s
 
 def solve_stage(model, car, frames, settings, guess: Trajectory, p, stage: str, progress: Progress | None,
            primal_warm: bool = False, project: bool = False, pushed: bool = False,
-           source: StageOutput | None = None) -> StageOutput:
+           source: StageOutput | None = None, mapped: bool = False) -> StageOutput:
     """One NLP solved from `guess`. A primal warm start (`Solver.solve(primal_warm=True)`) that fails
     is retried once from the same guess with the cold-start options (barrier 0.1, the start pushed
     into its bounds), unless it ran out of wall time: a primal start that has left its
     neighbourhood (stopped in the restoration phase, `mltp.ocp.solver.PRIMAL_MAX_RESTO_ITER`) is
     better restarted cold than continued (see docs/performance.md). The iterations reported are
     both tries' (`first_try` keeps the failed one's status and count).
-    With `project` (a guess not solved on this mesh), the guess is projected first (`start_vector`)
-    and taken as a mapped start (`Solver.solve(mapped=True)`); `pushed` (a start some way from
+    With `project`, the guess is projected first (`start_vector`); `mapped` (a guess not solved on
+    this NLP) takes the mapped start options (`Solver.solve(mapped=True)`); `pushed` (a start some way from
     this NLP's optimum) takes the primal start with `Solver.solve(pushed=True)`. `source`, the stage
     on another mesh that `guess` was resampled from, may start the multipliers too (`start_multipliers`)."""
     tr = transcribe_stage(model, car, frames, settings)
@@ -63,20 +63,20 @@ def solve_stage(model, car, frames, settings, guess: Trajectory, p, stage: str, 
     solver = Solver(tr, settings.solver)
     w0, projection = start_vector(tr, solver, guess, p, project)
     duals, dual_start = start_multipliers(tr, solver, w0, p, source) if primal_warm else (None, None)
-    out, first_try = solve_or_retry_cold(solve_from(solver, w0, p, duals, pushed, report, mapped=project),
+    out, first_try = solve_or_retry_cold(solve_from(solver, w0, p, duals, pushed, report, mapped),
                                          primal_warm)
     worst = [] if out.converged else worst_rows(tr, solver.jacobian(out.w, p)[0])
     return StageOutput(tr, out, tr.unpack(out.w), first_try, projection, dual_start, worst)
 
 
 def solve_from(solver: Solver, w0: np.ndarray, p: np.ndarray, duals: tuple[np.ndarray, np.ndarray] | None,
-                pushed: bool, report, mapped: bool = False) -> Callable[[bool], SolverOutput]:
+                pushed: bool, report, mapped: bool) -> Callable[[bool], SolverOutput]:
     """`solve_once(warm)` for `solve_or_retry_cold`: a warm try starts from w0 and `duals` (lam_w,
     lam_g) where given, else primal only (`mapped`: a start not solved on this NLP, see
     `mltp.ocp.solver.STARTS`); the other try is the cold start."""
     def solve_once(warm: bool) -> SolverOutput:
         if warm and duals is not None:
-            return solver.solve(w0, p, lam_w0=duals[0], lam_g0=duals[1], progress=report)
+            return solver.solve(w0, p, lam_w0=duals[0], lam_g0=duals[1], mapped=mapped, progress=report)
         return solver.solve(w0, p, primal_warm=warm, pushed=pushed, mapped=mapped, progress=report)
     return solve_once
 
