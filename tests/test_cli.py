@@ -86,15 +86,14 @@ def test_warm_start_from_file_converges_fast(demo60, tmp_path):
 def test_continuation_solves_a_quarter_mesh_first_and_reaches_the_cold_optimum(tmp_path):
     """The demo as shipped (1.5 m, 194 intervals): with continuation (the default) its 48-interval
     mesh is solved first and starts the fine mesh (primal warm start); the fine mesh reaches the
-    optimum of the cold start. Whether that is faster depends on the track, so it is measured, not
-    asserted: with the 5 N m torque split 40 fine iterations after the coarse mesh's 32, against 87
-    cold; with 25 N m (`double_track.TORQUE_SPLIT_EPS`) 56 against 29 here, but at 1 m on Panorama
-    s = 2000-4000 m 49 + 18 iterations, 19 s, against 116, 91 s, and on the hill-climb 51 + 79,
-    61 s, against 124, 87 s."""
+    optimum of the cold start. Whether that is faster depends on the track, so it is measured
+    (docs/performance.md), not asserted. Both at tol 1e-8, so that the two laps compare to 1e-6 with
+    the solver's own error well inside it."""
     paths = {}
     for flag in ("true", "false"):
         paths[flag] = tmp_path / f"continuation_{flag}.h5"
-        result = invoke("solve", DEMO, "--out", paths[flag], "--quiet", "--set", f"solver.continuation={flag}")
+        result = invoke("solve", DEMO, "--out", paths[flag], "--quiet", "--set", f"solver.continuation={flag}",
+                        "--set", "solver.tol=1e-8")
         assert result.exit_code == 0, result.output
     with h5py.File(paths["true"]) as f, h5py.File(paths["false"]) as g:
         ladder, cold = f["dt"].attrs, g["dt"].attrs
