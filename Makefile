@@ -3,7 +3,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test test-fast figures bench bench-aba bench-sweep bench-cars regress clean
+.PHONY: demo test test-fast figures bench bench-aba bench-sweep bench-cars bench-decomposition regress clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -41,6 +41,9 @@ bench-aba: $(STAMP)
 
 bench-cars: $(STAMP)
 	$(BIN)/python benchmarks/bench_cars.py --workers 2 --out results/bench_cars
+
+bench-decomposition: $(STAMP)
+	$(BIN)/python benchmarks/bench_decomposition.py configs/demo.yaml --nodes 80
 
 bench-sweep: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweep.py
