@@ -250,7 +250,6 @@ def test_bad_input_is_refused_with_one_message_and_nothing_written(tmp_path, nam
     result = runner.invoke(app, args)
     message = " ".join(result.output.split())
     assert result.exit_code == 2, (args, result.output, result.exception)
-    assert "Traceback" not in result.output and not isinstance(result.exception, Exception) or \
-        isinstance(result.exception, SystemExit), result.exception
+    assert "Traceback" not in result.output and not isinstance(result.exception, Exception), result.exception
     assert fragment in message, (fragment, result.output)
     assert _snapshot(tmp_path) == before
