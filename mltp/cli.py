@@ -125,10 +125,8 @@ def solve(
                                            help="KEY=LO:HI: make a setup parameter a decision variable"),
 ) -> None:
     """Solve one case and write one HDF5 result."""
-    from mltp.pipeline import solve_case
+    from mltp.pipeline import MODELS, solve_case
     from mltp.results.h5io import read_summary, write_result
-
-    from mltp.pipeline import MODELS
 
     overrides = list(set_)
     if nodes is not None:

@@ -56,17 +56,20 @@ def _set(section: str, key: str, value) -> Callable[[dict], None]:
     return change
 
 
-def _drop(section: str, key: str) -> Callable[[dict], None]:
-    def change(data: dict) -> None:
-        data[section].pop(key)
-    return change
+def _validate_after(step: Callable[[Workspace], object]) -> Callable[[Workspace], list[str]]:
+    """`mltp validate` of the run config once `step` has broken one of its files."""
+    def build(ws: Workspace) -> list[str]:
+        step(ws)
+        return ["validate", ws.config]
+    return build
+
+
+def _edit_car(change: Callable[[dict], object]) -> Callable[[Workspace], list[str]]:
+    return _validate_after(lambda ws: ws.edit("car.yaml", change))
 
 
 def _validate_car(section: str, key: str, value) -> Callable[[Workspace], list[str]]:
-    def build(ws: Workspace) -> list[str]:
-        ws.edit("car.yaml", _set(section, key, value))
-        return ["validate", ws.config]
-    return build
+    return _edit_car(_set(section, key, value))
 
 
 def _validate_run(**changes) -> Callable[[Workspace], list[str]]:
@@ -81,18 +84,8 @@ def _config_text(text: str | bytes) -> Callable[[Workspace], list[str]]:
     return lambda ws: ["validate", ws.file("run.yaml", text)]
 
 
-def _car_text(text: str) -> Callable[[Workspace], list[str]]:
-    def build(ws: Workspace) -> list[str]:
-        ws.file("car.yaml", text)
-        return ["validate", ws.config]
-    return build
-
-
 def _centerline(change: Callable[[dict], None]) -> Callable[[Workspace], list[str]]:
-    def build(ws: Workspace) -> list[str]:
-        ws.edit("track.yaml", lambda data: change(data["centerline"]))
-        return ["validate", ws.config]
-    return build
+    return _validate_after(lambda ws: ws.edit("track.yaml", lambda data: change(data["centerline"])))
 
 
 def _nan_at(key: str, i: int) -> Callable[[dict], None]:
@@ -125,9 +118,12 @@ def _warm_start(content: str | bytes) -> Callable[[Workspace], list[str]]:
     return lambda ws: ["solve", ws.config, "--warm-start", ws.file("start.h5", content), "--out", ws.out()]
 
 
-def _result_command(*command: str) -> Callable[[Workspace], list[str]]:
-    return lambda ws: [*command[:-1], ws.file("r.h5", "not a result"), *(["--out", ws.out("r.csv")]
-                                                                        if command[-1] == "out" else [])]
+def _text_result(*command: str, out: tuple[str, str] | None = None) -> Callable[[Workspace], list[str]]:
+    """`command` given a text file as its result file; `out` (OPTION, NAME): an output in the folder."""
+    def build(ws: Workspace) -> list[str]:
+        args = [*command, ws.file("r.h5", "not a result")]
+        return args + ([out[0], ws.out(out[1])] if out else [])
+    return build
 
 
 def _sweep(*args: str) -> Callable[[Workspace], list[str]]:
@@ -172,7 +168,7 @@ CASES = {
     "run ipopt option unknown": (_validate_run(solver={"ipopt_options": {"no_such_option": 1}}), "no_such_option"),
     "run rate weight negative": (_validate_run(objective={"steer_rate_weight": -1.0}), "steer_rate_weight"),
     # the car file
-    "car a list": (_car_text("- 1\n- 2\n"), "mapping"),
+    "car a list": (_validate_after(lambda ws: ws.file("car.yaml", "- 1\n- 2\n")), "mapping"),
     "car unknown key": (_validate_car("chassis", "colour", "red"), "colour"),
     "car mass negative": (_validate_car("chassis", "mass_kg", -280.0), "mass_kg"),
     "car mass text": (_validate_car("chassis", "mass_kg", "heavy"), "mass_kg"),
@@ -185,18 +181,14 @@ CASES = {
     "car steering ratio zero": (_validate_car("steering", "ratio", 0.0), "ratio"),
     "car tyre load zero": (_validate_car("tyre", "Fz0_N", 0.0), "Fz0_N"),
     "car tyre stiffness negative": (_validate_car("tyre", "lateral", {"pKy1": -5.0}), "pKy1"),
-    "car tyre missing": (lambda ws: (ws.edit("car.yaml", lambda d: d.pop("tyre")), ["validate", ws.config])[1],
-                         "tyre"),
-    "car tir file missing": (lambda ws: (ws.edit("car.yaml", lambda d: d.__setitem__("tyre", {"tir": "none.tir"})),
-                                         ["validate", ws.config])[1], "none.tir"),
-    "car chassis missing": (lambda ws: (ws.edit("car.yaml", lambda d: d.pop("chassis")), ["validate", ws.config])[1],
-                            "chassis"),
-    "car chassis key missing": (lambda ws: (ws.edit("car.yaml", _drop("chassis", "mass_kg")),
-                                               ["validate", ws.config])[1], "mass_kg"),
+    "car tyre missing": (_edit_car(lambda d: d.pop("tyre")), "tyre"),
+    "car tir file missing": (_edit_car(lambda d: d.__setitem__("tyre", {"tir": "none.tir"})), "none.tir"),
+    "car chassis missing": (_edit_car(lambda d: d.pop("chassis")), "chassis"),
+    "car chassis key missing": (_edit_car(lambda d: d["chassis"].pop("mass_kg")), "mass_kg"),
     # the track file
     "track NaN sample": (_centerline(_nan_at("z_m", 3)), "z_m"),
     "track too few samples": (_centerline(_cut), "track.yaml"),
-    "track a scalar": (lambda ws: (ws.file("track.yaml", "12\n"), ["validate", ws.config])[1], "mapping"),
+    "track a scalar": (_validate_after(lambda ws: ws.file("track.yaml", "12\n")), "mapping"),
     # command-line options
     "cli nodes negative": (_solve("--nodes", "-5"), "--nodes"),
     "cli nodes text": (_solve("--nodes", "lots"), "--nodes"),
@@ -216,10 +208,10 @@ CASES = {
     "warm start truncated HDF5": (_warm_start(b"\x89HDF\r\n\x1a\n" + bytes(600)), "start.h5"),
     "warm start missing": (lambda ws: ["solve", ws.config, "--warm-start", str(ws.folder / "none.h5"),
                                        "--out", ws.out()], "none.h5"),
-    "summary of a text file": (_result_command("summary", "in"), "r.h5"),
-    "export of a text file": (_result_command("export", "out"), "r.h5"),
-    "plot of a text file": (lambda ws: ["plot", ws.file("r.h5", "x"), "-o", str(ws.folder / "figs")], "r.h5"),
-    "check energy of a text file": (_result_command("check", "energy", "in"), "r.h5"),
+    "summary of a text file": (_text_result("summary"), "r.h5"),
+    "export of a text file": (_text_result("export", out=("--out", "r.csv")), "r.h5"),
+    "plot of a text file": (_text_result("plot", out=("-o", "figs")), "r.h5"),
+    "check energy of a text file": (_text_result("check", "energy"), "r.h5"),
     # sweeps and optimisation
     "sweep one value": (_sweep("--set", "car.brakes.balance=0.6"), "balance"),
     "sweep bad axis": (_sweep("--set", "car.brakes.balance=a:b:c"), "balance"),

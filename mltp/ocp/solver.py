@@ -232,8 +232,9 @@ class Solver:
         regularisation and drive the barrier parameter up (see docs/performance.md). Such a start
         stops after PRIMAL_MAX_RESTO_ITER successive restoration iterations, for the caller to retry
         cold. `mapped` (a start not solved on this NLP, with or without multipliers) keeps the
-        barrier monotone; with `pushed` as well (a start still some way from this NLP's optimum: a coarser mesh's solution or a mapped
-        one) the start is pushed PUSHED_BOUND_PUSH into its bounds, primal and dual."""
+        barrier monotone; with `pushed` as well (a start still some way from this NLP's optimum: a
+        coarser mesh's solution or a mapped one) the start is pushed PUSHED_BOUND_PUSH into its
+        bounds, primal and dual."""
         pb = self.problem
         if lam_g0 is not None:
             start = "resampled" if mapped else "warm"
