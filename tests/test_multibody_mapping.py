@@ -119,9 +119,11 @@ def test_balanced_mapping_is_in_quasi_static_equilibrium():
 
 
 def test_a_point_whose_balance_fails_is_solved_from_the_point_before_or_keeps_its_equilibrium():
-    """`_balance_points` on y^2 = c per point, all started at y = 10: c = 4 converges to 2; c = -1 has
-    no root and keeps the point before's 2; c = 9 at a start the map's Newton cannot leave (y = 0,
-    a zero derivative) converges when started again from the point before (3)."""
+    """`_balance_points` on y^2 = c per point, roots y > 0 plausible: started at y = 10, c = 4
+    converges to 2; c = -1 has no root and keeps the point before's 2; c = 9 at a start the map's
+    Newton cannot leave (y = 0, a zero derivative) converges when started again from the point
+    before (3); c = 16 started at y = -10 reaches the implausible root -4 and is solved again from
+    the point before (4); c = 25 started at -10 is solved again from 4 and converges to 5."""
     import casadi as ca
 
     from mltp.ocp.model_mapping import _balance_points
@@ -130,7 +132,33 @@ def test_a_point_whose_balance_fails_is_solved_from_the_point_before_or_keeps_it
     opts = {"abstol": 1e-12, "max_iter": 40, "error_on_fail": False, "show_eval_warnings": False}
     solver = ca.rootfinder("toy", "newton", {"x": y, "p": c, "g": y**2 - c}, opts)
     residual = ca.Function("toy_residual", [y, c], [y**2 - c])
-    Y0 = np.array([[10.0], [10.0], [0.0], [10.0]])
-    par = np.array([[4.0], [-1.0], [9.0], [16.0]])
-    Y = _balance_points(solver, residual, Y0, par, y_start=np.array([1.0]))
-    assert np.allclose(Y.ravel(), [2.0, 2.0, 3.0, 4.0], atol=1e-9)
+    Y0 = np.array([[10.0], [10.0], [0.0], [-10.0], [-10.0]])
+    par = np.array([[4.0], [-1.0], [9.0], [16.0], [25.0]])
+    Y = _balance_points(solver, residual, Y0, par, y_start=np.array([1.0]), plausible=lambda Y: Y[:, 0] > 0.0)
+    assert np.allclose(Y.ravel(), [2.0, 2.0, 3.0, 4.0, 5.0], atol=1e-9)
+
+
+@pytest.mark.slow
+def test_the_hill_climb_maps_onto_a_car_on_its_wheels():
+    """The double-track's solution on the shipped hill-climb (its 1.5 m mesh) mapped onto the
+    multibody: at 42 m/s on the descent after s = 1,600 m and in the banked hairpin the Newton solve
+    from the static start also finds roots with the chassis on its nose (pitch -84 deg) or rolled
+    far over, whose accelerations vanish too; every mapped point is a car on its wheels (travels
+    within their bounds, pitch and roll within twice what the wheel travel allows, `_plausible`)
+    and within the NLP's bounds on the chassis attitude."""
+    from mltp.config import load_run
+    from mltp.pipeline import build_multibody, setup_vector
+    from mltp.strategy.continuation import mapped_start, mesh_frames, solve_model
+    from mltp.vehicle.multibody_model import I_PITCH, I_ROLL
+
+    run = load_run(CAR_FILE.parents[1] / "configs" / "hillclimb.yaml")
+    frames = mesh_frames(run)
+    dt, aba, p = double_track.build(run.car), build_multibody(run), setup_vector(run.car)
+    stage, _ = solve_model(dt, run.car, run.ribbon, frames, run.settings, p)
+    assert stage.out.converged
+    col = collocation(run.settings.mesh.scheme, run.settings.mesh.degree)
+    guess = mapped_start(stage.traj, frames, dt, aba, run.car, col, run.settings)
+    X = np.vstack([guess.x, guess.xc.reshape(-1, aba.nx)])
+    lo, hi = aba.state_lb, aba.state_ub
+    for i in (I_PITCH, I_ROLL, *range(I_Z, I_Z + 4)):
+        assert np.all((X[:, i] >= lo[i]) & (X[:, i] <= hi[i])), aba.state_names[i]

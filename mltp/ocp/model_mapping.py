@@ -18,9 +18,10 @@ adds the rates of the first pass's solution (suspension velocities, chassis heav
 rates, by finite differences in time over the points) to the twist and repeats the solve with the
 dampers loaded. All points are solved at once (casadi's map on two threads), the first pass from the
 static equilibrium of the start, the second from the first pass's solution; a point whose Newton
-solve fails is solved again from the point before it, and keeps that point's equilibrium when it
-fails again (all points at once is about twice as fast as point after point, for the same
-trajectory: docs/performance.md, `mltp/ocp/model_mapping.py`). Radau only (its last collocation point is the next node); other schemes get
+solve fails, or ends at a root that is not a car on its wheels (`_plausible`), is solved again from
+the point before it, and keeps that point's equilibrium when it fails again (all points at once,
+because that is about twice as fast as point after point for the same trajectory:
+docs/performance.md). Radau only (its last collocation point is the next node); other schemes get
 the static mapping.
 
 `balance=False` is the former static mapping: the ABA's own centre-line guess at the double-track's
@@ -50,6 +51,8 @@ from mltp.vehicle.params import CarParams
 _NEWTON = {"abstol": 1e-8, "max_iter": 40, "error_on_fail": False, "show_eval_warnings": False}
 #: A point's equilibrium counts when its accelerations (rows STATIC_ROWS) are below this [m/s^2, rad/s^2].
 BALANCE_TOL = 1e-5
+#: a balanced attitude counts up to this multiple of the attitude the wheel travel allows (`_plausible`)
+ATTITUDE_MARGIN = 2.0
 
 
 def dt_to_aba(dt_traj: Trajectory, frames: TrackFrames, dt_model: VehicleModel, aba_model: VehicleModel,
@@ -193,17 +196,19 @@ def _radius_ratio(aba_model: VehicleModel, state: ca.Function, Y, data, u_pts, r
 
 
 def _balance_points(solver: ca.Function, residual: ca.Function, Y0: np.ndarray, par: np.ndarray,
-                    y_start: np.ndarray) -> np.ndarray:
+                    y_start: np.ndarray, plausible) -> np.ndarray:
     """Every point's equilibrium (rows of `par`), all solved at once from the rows of Y0. A point
-    whose solve fails is solved again from the point before it (in time order, from `y_start` for
-    the first), and keeps that point's equilibrium when it fails again."""
+    whose solve fails, or ends at a root `plausible` (rows of Y -> bool) rejects, is solved again
+    from the point before it (in time order, from `y_start` for the first), and keeps that point's
+    equilibrium when it fails again."""
     n = len(Y0)
     Y = np.asarray(solver.map(n, "thread", 2)(Y0.T, par.T)).T
-    ok = _balanced(residual, Y, par)
+    ok = _balanced(residual, Y, par) & plausible(Y)
     for i in np.flatnonzero(~ok):
         y_prev = Y[i - 1] if i > 0 else y_start
         y_i = np.asarray(solver(y_prev, par[i])).ravel()
-        Y[i] = y_i if _balanced(residual, y_i[None, :], par[i:i + 1])[0] else y_prev
+        good = _balanced(residual, y_i[None, :], par[i:i + 1])[0] and plausible(y_i[None, :])[0]
+        Y[i] = y_i if good else y_prev
     return Y
 
 
@@ -211,6 +216,24 @@ def _balanced(residual: ca.Function, Y: np.ndarray, par: np.ndarray) -> np.ndarr
     """Which rows of Y are finite equilibria (accelerations below BALANCE_TOL)."""
     res = np.abs(np.asarray(residual.map(len(Y))(Y.T, par.T))).max(axis=0)
     return np.all(np.isfinite(Y), axis=1) & np.isfinite(res) & (res < BALANCE_TOL)
+
+
+def _plausible(aba_model: VehicleModel, car: CarParams):
+    """Rows of Y (height, pitch, roll relative to the road, travels) -> which are a car on its wheels:
+    travels within the NLP's bounds, and pitch and roll within ATTITUDE_MARGIN times the attitude
+    at which one wheel pair is at full bump and the other at full droop (the travel range over the
+    wheelbase, over the narrower track). The smoothed contact admits other roots with the same
+    vanishing accelerations (on the shipped hill-climb at 42 m/s: the chassis pitched 84 degrees)."""
+    lo, hi = aba_model.state_lb[I_Z:I_Z + 4], aba_model.state_ub[I_Z:I_Z + 4]
+    travel = float(np.min(hi - lo))
+    pitch_max = ATTITUDE_MARGIN * np.arctan(travel / car.wheelbase)
+    roll_max = ATTITUDE_MARGIN * np.arctan(travel / min(car.track_front, car.track_rear))
+
+    def plausible(Y: np.ndarray) -> np.ndarray:
+        z = Y[:, 3:7]
+        return (np.all((z >= lo) & (z <= hi), axis=1) & (np.abs(Y[:, 1]) <= pitch_max)
+                & (np.abs(Y[:, 2]) <= roll_max))
+    return plausible
 
 
 def _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road_mode) -> Trajectory:
@@ -249,6 +272,7 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road_mo
 
     state = _state_function(aba_model)
     solver, residual = _balance_solver(aba_model, state)
+    plausible = _plausible(aba_model, car)
     ref0 = np.asarray(aba_model.reference(frame_vector(frames.s[0], frames.origin[0], frames.rotation[0]))).ravel()
     R0 = frames.rotation[0]
     R_rel0 = R0.T @ euler_zyx_to_rotation(ref0[3:6])
@@ -258,7 +282,7 @@ def _balanced_mapping(dt_traj, frames, dt_model, aba_model, car, colloc, road_mo
     Y = np.tile(y_start, (n_pts, 1))
     for sweep in range(2):
         par = np.hstack([data, u_pts, roads, np.tile(p, (n_pts, 1))])
-        Y = _balance_points(solver, residual, Y, par, y_start)
+        Y = _balance_points(solver, residual, Y, par, y_start, plausible)
         if sweep == 0:  # rates of the equilibrium, then solve again with them
             rates = np.gradient(Y, ts, axis=0) if n_pts > 2 else np.zeros_like(Y)
             data[:, 24:28] = rates[:, 3:7]
