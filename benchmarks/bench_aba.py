@@ -40,10 +40,9 @@ from mltp.pipeline import build_multibody, setup_vector, solve_case
 from mltp.strategy.continuation import mesh_frames
 from mltp.strategy.stage import solve_stage
 from mltp.results.h5io import write_result
-from mltp.track.importers import import_bounds3d_csv, write_track_yaml
+from sectors import panorama_sector
 
 ROOT = Path(__file__).resolve().parents[1]
-PANORAMA = ROOT.parent / "shared" / "data" / "tracks" / "tumrt-3d" / "mount_panorama_bounds_3d.csv"
 
 
 #: IPOPT's function and derivative evaluations (casadi's t_wall_nlp_* statistics); the rest is MUMPS and IPOPT
@@ -132,11 +131,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         tracks = {"hillclimb": ROOT / "tracks" / "hillclimb.yaml"}
-        if PANORAMA.is_file():
-            write_track_yaml(folder / "panorama_2000_4000.yaml",
-                             import_bounds3d_csv(PANORAMA, closed=True, s_from=2000.0, s_to=4000.0,
-                                                 name="panorama_2000_4000"))
-            tracks["panorama"] = folder / "panorama_2000_4000.yaml"
+        panorama = panorama_sector(folder)
+        if panorama is not None:
+            tracks["panorama"] = panorama
         for key in args.tracks.split(","):
             if key not in tracks:
                 print(f"note: track {key} unavailable, skipped", file=sys.stderr)

@@ -20,10 +20,9 @@ import yaml
 
 from mltp.config import load_run
 from mltp.pipeline import solve_case
-from mltp.track.importers import import_bounds3d_csv, write_track_yaml
+from sectors import PANORAMA, panorama_sector
 
 ROOT = Path(__file__).resolve().parents[1]
-PANORAMA = ROOT.parent / "shared" / "data" / "tracks" / "tumrt-3d" / "mount_panorama_bounds_3d.csv"
 
 
 def config_for(track: Path, folder: Path, spacing: float) -> Path:
@@ -42,10 +41,9 @@ def main() -> int:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         tracks = [ROOT / "tracks" / "hillclimb.yaml"]
-        if PANORAMA.is_file():
-            data = import_bounds3d_csv(PANORAMA, closed=True, s_from=2000.0, s_to=4000.0, name="panorama_2000_4000")
-            write_track_yaml(folder / "panorama_2000_4000.yaml", data)
-            tracks.append(folder / "panorama_2000_4000.yaml")
+        panorama = panorama_sector(folder)
+        if panorama is not None:
+            tracks.append(panorama)
         else:
             print(f"note: {PANORAMA} absent, Mount Panorama skipped", file=sys.stderr)
         failed = False

@@ -105,3 +105,26 @@ def test_left_right_mirror_symmetry(front_left_fit):
         g_R = np.asarray(ca.DM(right.joint.g_bh(z, d)))
         g_L = np.asarray(ca.DM(front_left_fit.joint.g_bh(z, -d)))
         assert np.allclose(g_R, S @ g_L @ S, atol=1e-9)
+
+
+def test_without_travel_rotation_keeps_the_upright_angles_of_the_design_position(front_left_fit):
+    """`without_travel_rotation`: at every travel the upright's rotation equals the fitted one at
+    z = 0 and the same steering angle (camber, toe and caster do not change with z), while the
+    wheel centre's position and the spring length are the fitted ones; the fitted joint itself
+    does turn the upright with the travel (more than 1e-3 rad over the range)."""
+    from mltp.vehicle.suspension import without_travel_rotation
+
+    fitted = front_left_fit.joint
+    fixed = without_travel_rotation(fitted)
+    turned = 0.0
+    for z in (-0.03, -0.01, 0.02, 0.03):
+        for d in (-1.2, 0.0, 0.7):
+            g_fit = np.asarray(ca.DM(fitted.g_bh(z, d)))
+            g_fix = np.asarray(ca.DM(fixed.g_bh(z, d)))
+            g_design = np.asarray(ca.DM(fitted.g_bh(0.0, d)))
+            assert np.allclose(g_fix[:3, :3], g_design[:3, :3], atol=1e-12)
+            assert np.allclose(g_fix[:3, 3], g_fit[:3, 3], atol=1e-12)
+            assert float(ca.DM(fixed.spring_length.derivative(0, 0, z, d))) == pytest.approx(
+                float(ca.DM(fitted.spring_length.derivative(0, 0, z, d))), abs=1e-12)
+            turned = max(turned, np.linalg.norm(g_fit[:3, :3] - g_design[:3, :3]))
+    assert turned > 1e-3

@@ -90,6 +90,7 @@ def build_suspension(car: CarFile) -> SuspensionSetup | None:
         tyre_radial_stiffness=sus.tyre_radial_stiffness_Npm,
         tyre_radial_damping=sus.tyre_radial_damping_Nspm,
         knuckle_mass=sus.knuckle_mass_kg,
+        camber_toe_from_travel=sus.camber_toe_from_travel,
     )
 
 

@@ -235,6 +235,11 @@ class Suspension(_Schema):
     tyre_radial_stiffness_Npm: float = _f("tyre radial (vertical) stiffness [N/m]", default=1.0e5, gt=0)
     tyre_radial_damping_Nspm: float = _f("tyre radial damping [N s/m]", default=100.0, ge=0)
     knuckle_mass_kg: float = _f("mass of one upright (knuckle), part of the unsprung mass [kg]", default=0.0, ge=0)
+    camber_toe_from_travel: bool = _f(
+        "true: the upright turns with the travel as the wishbones make it (camber, toe and caster change); "
+        "false: it keeps its design-position angles at every travel and turns with the steering only",
+        default=True,
+    )
 
     @field_validator("travel_m")
     @classmethod

@@ -19,6 +19,7 @@ where delta does not steer the corner). Coordinates are in {B}; hardpoints of th
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -240,6 +241,7 @@ class SuspensionSetup:
     tyre_radial_stiffness: float = 1.0e5  # k_t [N/m]
     tyre_radial_damping: float = 100.0  # c_t [N s/m]
     knuckle_mass: float = 0.0  # [kg], the paper's choice is 0
+    camber_toe_from_travel: bool = True  # False: the upright's angles do not change with z (`fit`)
 
     def __post_init__(self):
         for name in ("hardpoints", "spring_rate", "damping"):
@@ -267,7 +269,24 @@ class SuspensionSetup:
         )
 
     def fit(self, steer_range: float, n_z: int = 13, n_delta: int = 11) -> tuple[SuspensionFit, ...]:
-        """Cubic fits of the four corners on the grid travel x (-steer_range, steer_range) [rad]."""
+        """Cubic fits of the four corners on the grid travel x (-steer_range, steer_range) [rad];
+        without `camber_toe_from_travel`, each joint with its angles' travel terms removed
+        (`without_travel_rotation`)."""
         z = np.linspace(self.travel[0], self.travel[1], n_z)
         delta = np.linspace(-steer_range, steer_range, n_delta)
-        return tuple(fit_double_wishbone(hp, z, delta) for hp in self.hardpoints)
+        fits = tuple(fit_double_wishbone(hp, z, delta) for hp in self.hardpoints)
+        if self.camber_toe_from_travel:
+            return fits
+        return tuple(dataclasses.replace(f, joint=without_travel_rotation(f.joint)) for f in fits)
+
+
+def without_travel_rotation(joint: PolynomialSuspension) -> PolynomialSuspension:
+    """`joint` with the monomials in z (z^r delta^s, r > 0) of its three angles Theta_bh removed:
+    the upright keeps its design-position camber, toe and caster at every travel and still turns
+    with the steering; the wheel centre's path and the spring length are the fitted ones. A
+    decomposition variant: the multibody without the kinematic camber and toe change."""
+    def steering_only(p: CubicPolynomial2D) -> CubicPolynomial2D:
+        return CubicPolynomial2D(tuple(a if r == 0 else 0.0 for a, (r, _) in zip(p.coeffs, CUBIC_MONOMIALS, strict=True)))
+
+    return PolynomialSuspension(joint.q_bh[:3] + tuple(steering_only(p) for p in joint.q_bh[3:]),
+                                joint.spring_length)
