@@ -32,6 +32,9 @@ figures: $(STAMP)
 	mkdir -p docs/figures/sweep && cp results/figures/sweep/*.png docs/figures/sweep/
 	$(BIN)/mltp kinematics cars/fsae.yaml -o docs/figures/kinematics
 	$(BIN)/mltp track show tracks/hillclimb.yaml -o docs/figures/hillclimb_track.png
+	$(BIN)/mltp solve configs/hillclimb.yaml --model aba --out results/figures/hillclimb_aba.h5 --quiet
+	$(BIN)/mltp plot results/figures/hillclimb_aba.h5 -o results/figures/hillclimb
+	cp results/figures/hillclimb/tyre_loads.png docs/figures/hillclimb_tyre_loads.png
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_dt.py
