@@ -397,7 +397,8 @@ def check_energy(
     """Energy audit: energies at the start and the end against the work of every force.
 
     Exit 1 when the balance misses by more than 1e-3 of the drive work, the road does more than
-    1e-4 of it (multibody), or a tyre's friction power is positive."""
+    1e-4 of it (multibody), or the slip-dependent part of a tyre's friction power (the force less
+    the Magic Formula's at zero slip) is positive."""
     import h5py
 
     from mltp.energy_audit import audit_file
@@ -415,14 +416,15 @@ def check_energy(
     road = audit.work.get("road", 0.0)
     ok = (abs(audit.relative(audit.residual)) <= ENERGY_BALANCE_LIMIT
           and abs(audit.relative(road)) <= ROAD_WORK_LIMIT
-          and audit.max_friction_power <= 0.0)
+          and audit.max_slip_power <= 0.0)
     if as_json:
         out.print_json(json.dumps({"model": audit.model, "energy_start_J": audit.energy_start,
                                    "energy_end_J": audit.energy_end, "work_J": audit.work,
                                    "road_work_at_nodes_J": audit.road_work_at_nodes,
                                    "residual_J": audit.residual, "residual_share": audit.relative(audit.residual),
                                    "road_share": audit.relative(road), "potential_gap_J": audit.potential_gap,
-                                   "max_friction_power_W": audit.max_friction_power, "ok": ok}))
+                                   "max_friction_power_W": audit.max_friction_power,
+                                   "max_slip_power_W": audit.max_slip_power, "ok": ok}))
     else:
         name = {"aba": "multibody", "dt": "double-track"}[audit.model]
         table = Table(title=f"{result}: energy audit ({name})")
@@ -439,7 +441,9 @@ def check_energy(
             out.print(f"gravity's work + m g (climb of the CoM over the ribbon): {audit.potential_gap:,.1f} J "
                       f"({audit.relative(audit.potential_gap):+.2e} of the drive work; the lift by the banking "
                       "that the planar model does not see)")
-        out.print(f"largest tyre friction power: {audit.max_friction_power:.3g} W (must be <= 0)")
+        out.print(f"largest tyre friction power: {audit.max_friction_power:.3g} W; of its slip-dependent part "
+                  f"(the force less the Magic Formula's at zero slip: camber thrust, shifts): "
+                  f"{audit.max_slip_power:.3g} W (must be <= 0)")
         limits = f"balance limit {ENERGY_BALANCE_LIMIT:g}" + (
             f", road limit {ROAD_WORK_LIMIT:g}" if "road" in audit.work else "")
         out.print(f"{limits} of the drive work: " + ("[green]pass[/]" if ok else "[red]FAIL[/]"))

@@ -46,6 +46,7 @@ class EnergyAudit:
     work: dict[str, float]  # [J] by `WORKS`
     road_work_at_nodes: float  # [J] the part of the road's work in jumps of its data at the nodes
     max_friction_power: float  # [W] the largest friction power of any tyre at any collocation point
+    max_slip_power: float  # [W] the largest of its slip-dependent part (`mltp.vehicle.tyre.slip_power`), <= 0
     model: str = "aba"
     #: [J] double-track: the gravity's work plus the change of m g z of the CoM over the ribbon (None: aba)
     potential_gap: float | None = None
@@ -88,7 +89,7 @@ def audit_trajectory(mv: MultibodyVehicle, l0: np.ndarray, frames: TrackFrames, 
     r_pts = roads(taus)
     r_dot = (roads(taus + RATE_STEP) - roads(taus - RATE_STEP)) / (2 * RATE_STEP)
     r_dot = r_dot / np.repeat(traj.h, d)[None, :]
-    E_pts, P_pts, friction, _, elastic, d_dot = evaluate(x_pts, u_pts, r_pts)
+    E_pts, P_pts, friction, _, elastic, d_dot, slip = evaluate(x_pts, u_pts, r_pts)
     d_true = np.asarray(rates.map(N * d)(x_pts, u_pts, r_pts, np.tile(p[:, None], (1, N * d)),
                                          xdot.reshape(N * d, -1).T, r_dot))
     weights = (traj.h[:, None] * b[None, :]).ravel()
@@ -110,7 +111,7 @@ def audit_trajectory(mv: MultibodyVehicle, l0: np.ndarray, frames: TrackFrames, 
         energy_start={n: float(E_start[i, 0]) for i, n in enumerate(names)},
         energy_end={n: float(E_end[i, -1]) for i, n in enumerate(names)},
         work=work, road_work_at_nodes=road_nodes,
-        max_friction_power=float(friction.max()),
+        max_friction_power=float(friction.max()), max_slip_power=float(slip.max()),
     )
 
 
@@ -123,8 +124,8 @@ def audit_double_track(car: CarParams, model: VehicleModel, frames: TrackFrames,
     x_pts, z_pts = traj.xc.reshape(n_pts, -1).T, traj.zc.reshape(n_pts, -1).T
     u_pts = np.repeat(traj.u, d, axis=0).T
     r_pts = collocation_roads(frames, col, road_mode, 0.0)
-    E_pts, P_pts, friction = (np.asarray(o) for o in energy.map(n_pts)(x_pts, z_pts, u_pts, r_pts,
-                                                                        np.tile(p[:, None], (1, n_pts))))
+    E_pts, P_pts, friction, slip = (np.asarray(o) for o in energy.map(n_pts)(x_pts, z_pts, u_pts, r_pts,
+                                                                              np.tile(p[:, None], (1, n_pts))))
     weights = (traj.h[:, None] * col.quadrature_weights[None, :]).ravel()
     work = {name: float(P_pts[i] @ weights) for i, name in enumerate(double_track_energy.POWERS)}
     ends = [0, N]
@@ -140,7 +141,8 @@ def audit_double_track(car: CarParams, model: VehicleModel, frames: TrackFrames,
     return EnergyAudit(
         energy_start={k: float(E_nodes[i, 0]) for i, k in enumerate(double_track_energy.ENERGIES)},
         energy_end={k: float(E_nodes[i, 1]) for i, k in enumerate(double_track_energy.ENERGIES)},
-        work=work, road_work_at_nodes=0.0, max_friction_power=float(friction.max()), model="dt",
+        work=work, road_work_at_nodes=0.0, max_friction_power=float(friction.max()),
+        max_slip_power=float(slip.max()), model="dt",
         potential_gap=work["gravity"] + climb,
     )
 

@@ -310,7 +310,7 @@ def test_closed_skidpad_lap_is_periodic_and_steady(tmp_path):
     audit = _audit(out)
     assert abs(audit.relative(audit.residual)) < 1e-3
     assert abs(audit.relative(audit.work["road"])) < 1e-4
-    assert audit.max_friction_power <= 0.0
+    assert audit.max_friction_power <= 0.0 and audit.max_slip_power <= 0.0
 
 
 def _audit(path, road_mode: str | None = None):
@@ -341,7 +341,7 @@ def test_energy_audit_of_the_open_sector(aba_results):
     assert audit.work["drive"] > 0.0
     assert abs(audit.relative(audit.residual)) < 1e-3
     assert abs(audit.relative(audit.work["road"])) < 1e-4
-    assert audit.max_friction_power <= 0.0
+    assert audit.max_friction_power <= 0.0 and audit.max_slip_power <= 0.0
     planes = _audit(aba_results[80], "interpolated")
     assert abs(planes.relative(planes.work["road"])) > 1e-4
     result = invoke("check", "energy", aba_results[80])

@@ -101,3 +101,22 @@ def test_longitudinal_force_never_creates_energy():
             power = W @ V + W[4] * omega  # W[4]: the moment about y_h, on the spin
             assert power <= 1e-9 * np.abs(W).sum() * 15.0, (hub_height, power)
             assert np.sign(out["fx"][0]) == np.sign(out["slip_ratio"][0])
+
+
+def test_the_slip_dependent_friction_power_is_never_positive():
+    """`tyre.slip_power`: over 400 random loads, cambers and slips from 1e-5 to 1e-1, the power of the
+    force less its zero-slip part (camber thrust, shifts) against the slip velocity is never
+    positive; the force's own power F . v is positive at some of them (a small slip against the
+    camber thrust), so the split is what makes the audit's sign check hold for a cambered tyre."""
+    from mltp.vehicle.tyre import slip_power, slips, wheel_forces
+
+    rng = np.random.default_rng(3)
+    v, radius, positive = 15.0, 0.22, 0
+    for _ in range(400):
+        gamma, fz = rng.uniform(-0.05, 0.05), rng.uniform(300.0, 1500.0)
+        slip_x, slip_y = rng.normal(scale=v * 10.0 ** rng.uniform(-5.0, -1.0), size=2)
+        kappa, alpha = slips(v, slip_y, (v - slip_x) / radius, radius)
+        fx, fy = (float(f) for f in wheel_forces(MF, fz, kappa, alpha, gamma, left=True))
+        positive += fx * slip_x + fy * slip_y > 0.0
+        assert float(slip_power(MF, fz, gamma, True, fx, fy, slip_x, slip_y)) <= 0.0
+    assert positive > 0

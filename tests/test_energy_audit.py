@@ -23,7 +23,7 @@ def test_double_track_audit_of_the_open_sector(demo60, tmp_path):
     audit = audit_file(demo60, "dt")
     assert audit.model == "dt" and audit.work["drive"] > 0.0
     assert abs(audit.relative(audit.residual)) < 1e-3
-    assert audit.max_friction_power <= 0.0
+    assert audit.max_friction_power <= 0.0 and audit.max_slip_power <= 0.0
     assert audit.work["gravity"] < 0.0  # the sector climbs
     assert audit.potential_gap > 0.0
     result = runner.invoke(app, ["check", "energy", str(demo60), "--model", "dt"])
@@ -53,4 +53,4 @@ def test_double_track_audit_of_a_closed_lap(tmp_path):
     assert abs(audit.relative(audit.energy_change)) < 1e-6
     assert abs(audit.relative(audit.residual)) < 1e-3
     assert abs(audit.relative(audit.work["gravity"])) < 1e-9 and abs(audit.relative(audit.potential_gap)) < 1e-9
-    assert audit.max_friction_power <= 0.0
+    assert audit.max_friction_power <= 0.0 and audit.max_slip_power <= 0.0

@@ -7,9 +7,9 @@ the road plane, yaw, wheel spin). From its equations of motion,
 
 exactly: v_x X + v_y Y + r M_z is the power of the tyre forces at the contact points, sum of
 F_w . v_w over the wheels (the same in every frame), and the wheels' I_w omega omega_dot =
-omega (T_i - R F_x,w); so P_friction = sum F_x,w (v_x,w - R omega) + F_y,w v_y,w <= 0 (the forces
-oppose the slip velocities), P_drive and P_brake = sum omega_i T_i of each part of the split
-(paper eq. 18), P_drag = -D v_x, P_gravity = m (g_x^C v_x + g_y^C v_y). The model's gravity acts
+omega (T_i - R F_x,w); so P_friction = sum F_x,w (v_x,w - R omega) + F_y,w v_y,w, whose
+slip-dependent part (the forces less the Magic Formula's at zero slip) is <= 0, P_drive and
+P_brake = sum omega_i T_i of each part of the split (paper eq. 18), P_drag = -D v_x, P_gravity = m (g_x^C v_x + g_y^C v_y). The model's gravity acts
 in the road plane of the frame it is given; the potential m g z of the road point under the CoM
 changes by what the car climbs, including what the ribbon's banking lifts it by, n omega_x s_dot,
 which the planar model does not see: their difference is what the double-track's kinematics miss.
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from mltp.vehicle import tyre
 from mltp.vehicle.double_track import EXTRA, wheel_torques, wheel_velocities
 from mltp.vehicle.model import ROAD_SIZE, VehicleModel
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams, setup_parameters
@@ -28,7 +29,8 @@ POWERS = ("drive", "brake", "drag", "friction", "gravity")
 
 
 def energy_function(car: CarParams, model: VehicleModel) -> ca.Function:
-    """(x, z, u, road, p) -> (E (ENERGIES), P (POWERS), friction power of each wheel (4))."""
+    """(x, z, u, road, p) -> (E (ENERGIES), P (POWERS), friction power of each wheel (4), its
+    slip-dependent part (4, `mltp.vehicle.tyre.slip_power`))."""
     x, z = ca.SX.sym("x", model.nx), ca.SX.sym("z", model.nz)
     u, road, p = ca.SX.sym("u", model.nu), ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("p", len(PARAMETER_FIELDS))
     sp = setup_parameters(p)
@@ -40,8 +42,13 @@ def energy_function(car: CarParams, model: VehicleModel) -> ca.Function:
     torques, t_drive = wheel_torques(u[0], sp["brake_balance"], car_scales(car).torque_split_eps)
     drive = ca.vertcat(0.0, 0.0, 0.5 * t_drive, 0.5 * t_drive)
     brake = torques - drive
-    friction = ca.vertcat(*[fx_w[i] * (vxw - car.wheel_radius * omega[i]) + fy_w[i] * vyw
-                            for i, (vxw, vyw) in enumerate(wheel_velocities(car, vx, vy, r, u[1]))])
+    slip = [(vxw - car.wheel_radius * omega[i], vyw)
+            for i, (vxw, vyw) in enumerate(wheel_velocities(car, vx, vy, r, u[1]))]
+    friction = ca.vertcat(*[fx_w[i] * sx + fy_w[i] * sy for i, (sx, sy) in enumerate(slip)])
+    fz = tyre.smooth_positive(model.outputs(x, z, u, road, p)[4], car_scales(car).load_eps)  # the tyres' load
+    camber = (car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear)
+    slip_friction = ca.vertcat(*[tyre.slip_power(car.tyre, fz[i], camber[i], i % 2 == 0, fx_w[i], fy_w[i], sx, sy)
+                                 for i, (sx, sy) in enumerate(slip)])
     g_s = road[3:6]
     g_cx = ca.cos(xi) * g_s[0] + ca.sin(xi) * g_s[1]
     g_cy = -ca.sin(xi) * g_s[0] + ca.cos(xi) * g_s[1]
@@ -50,5 +57,5 @@ def energy_function(car: CarParams, model: VehicleModel) -> ca.Function:
                         0.5 * car.wheel_inertia * ca.sumsqr(omega))
     power = ca.vertcat(ca.dot(drive, omega), ca.dot(brake, omega), -drag * vx, ca.sum1(friction),
                        sp["mass"] * (g_cx * vx + g_cy * vy))
-    return ca.Function("dt_energy", [x, z, u, road, p], [energy, power, friction],
-                       ["x", "z", "u", "road", "p"], ["E", "P", "friction"])
+    return ca.Function("dt_energy", [x, z, u, road, p], [energy, power, friction, slip_friction],
+                       ["x", "z", "u", "road", "p"], ["E", "P", "friction", "slip_friction"])

@@ -10,7 +10,8 @@ the smoothed elastic load smooth_positive(k_t d, eps) over the deflection,
 Power of each force (a wrench W on a body of twist V gives W . V): drive (on the wheels, its
 reaction on the chassis), brakes (wheel against knuckle: T_b omega), aerodynamic drag and
 downforce (the downforce's moment about the CoM pitches the car), tyre friction (F_x, F_y at the
-contact point against the wheel's material velocity there: <= 0 when the Magic Formula dissipates),
+contact point against the wheel's material velocity there; its slip-dependent part, the force less
+the Magic Formula's force at zero slip, is <= 0, the rest the camber thrust's and shifts' power),
 tyre damping (the normal load less its elastic part, against d_dot) and suspension damping
 (-c_d l_dot^2). The road's power is sm(k_t d) (d_dot_true - d_dot), d_dot_true the rate of the
 deflection along the trajectory (`deflection_rates`) and d_dot the contact's -n . v_P: zero on a
@@ -40,7 +41,8 @@ def tyre_potential(d, k_t: float, eps: float):
 
 def energy_function(mv: MultibodyVehicle, l0) -> ca.Function:
     """(x, u, road, p) -> (energies (4, `ENERGIES`), powers (7, `POWERS`), friction power per wheel
-    (4), deflections d (4), elastic loads sm(k_t d) (4), contact deflection rates d_dot (4))."""
+    (4), deflections d (4), elastic loads sm(k_t d) (4), contact deflection rates d_dot (4), the
+    friction power's slip-dependent part per wheel (4, `mltp.vehicle.tyre.slip_power`))."""
     x, u = ca.SX.sym("x", N_STATES), ca.SX.sym("u", 2)
     road, p = ca.SX.sym("road", ROAD_SIZE), ca.SX.sym("p", len(PARAMETER_FIELDS))
     sp, tree, t = setup_parameters(p), mv.tree, mv.tyre
@@ -57,7 +59,7 @@ def energy_function(mv: MultibodyVehicle, l0) -> ca.Function:
     v_air = x[6:9] + ca.cross(x[9:12], ca.DM(mv.cog))
     W_drag, W_down = mv.aero_wrenches(sp, v_air)
     p_drive = p_brake = p_friction_total = p_tyre_damping = p_susp_damping = 0.0
-    friction, deflection, elastic, rate = [], [], [], []
+    friction, slip_friction, deflection, elastic, rate = [], [], [], [], []
     patch = road_patch(road)
     for k, c in enumerate(kin.corners):
         kinetic += 0.5 * ca.dot(c.V_h, M_h @ c.V_h) + 0.5 * ca.dot(c.V_w, M_w @ c.V_w)
@@ -74,7 +76,10 @@ def energy_function(mv: MultibodyVehicle, l0) -> ca.Function:
         R, hub = rotation(c.g_gh), translation(c.g_gh)
         r_h = R.T @ (contact.point - hub)
         v_wheel = R @ (c.V_w[0:3] + ca.cross(c.V_w[3:6], r_h))  # the wheel's material point at O_n
-        p_fric = contact.fx * ca.dot(contact.x_n, v_wheel) + contact.fy * ca.dot(contact.y_n, v_wheel)
+        slip_x, slip_y = ca.dot(contact.x_n, v_wheel), ca.dot(contact.y_n, v_wheel)
+        p_fric = contact.fx * slip_x + contact.fy * slip_y
+        slip_friction.append(tyre_model.slip_power(t.mf, contact.fz, contact.camber, k % 2 == 0, contact.fx,
+                                                   contact.fy, slip_x, slip_y))
         sm_elastic = tyre_model.smooth_positive(t.radial_stiffness * contact.deflection, t.load_eps)
         p_tyre_damping += -(contact.fz - sm_elastic) * contact.deflection_rate
         tyre_energy += tyre_potential(contact.deflection, t.radial_stiffness, t.load_eps)
@@ -88,8 +93,8 @@ def energy_function(mv: MultibodyVehicle, l0) -> ca.Function:
     powers = ca.vertcat(p_drive, p_brake, p_drag, p_down, p_friction_total, p_tyre_damping, p_susp_damping)
     return ca.Function("energy", [x, u, road, p],
                        [energies, powers, ca.vertcat(*friction), ca.vertcat(*deflection),
-                        ca.vertcat(*elastic), ca.vertcat(*rate)],
-                       ["x", "u", "road", "p"], ["E", "P", "friction", "d", "elastic", "d_dot"])
+                        ca.vertcat(*elastic), ca.vertcat(*rate), ca.vertcat(*slip_friction)],
+                       ["x", "u", "road", "p"], ["E", "P", "friction", "d", "elastic", "d_dot", "slip_friction"])
 
 
 def deflection_rates(energy: ca.Function) -> ca.Function:

@@ -270,6 +270,17 @@ def wheel_forces(mf: MagicFormula, fz, kappa, alpha, gamma, left: bool):
     return fx, -fy
 
 
+def slip_power(mf: MagicFormula, fz, gamma, left: bool, fx, fy, v_x, v_y):
+    """The power (F - F_0) . v of the slip-dependent part of the tyre force (fx, fy) against the
+    slip velocity (v_x, v_y) of the wheel's material point at the contact, F_0 the force at zero
+    slip (`wheel_forces` at kappa = alpha = 0: the camber thrust and the shifts S_Hx, S_Hy, S_Vy,
+    Pacejka 3rd ed. sec. 4.3.2). F . v itself turns positive where the slip is smaller than what
+    these shifts offset the curves by, and opposite to them; the slip-dependent part opposes the
+    slip."""
+    fx0, fy0 = wheel_forces(mf, fz, 0.0, 0.0, gamma, left)
+    return (fx - fx0) * v_x + (fy - fy0) * v_y
+
+
 def peak_friction(mf: MagicFormula, fz) -> tuple:
     """Peak friction coefficients (mu_x, mu_y) at zero camber for load fz (the D/Fz of 4.E13, 4.E23)."""
     return abs(mu_x(mf, fz, 0.0)), abs(mu_y(mf, fz, 0.0))
