@@ -9,10 +9,11 @@ exactly: v_x X + v_y Y + r M_z is the power of the tyre forces at the contact po
 F_w . v_w over the wheels (the same in every frame), and the wheels' I_w omega omega_dot =
 omega (T_i - R F_x,w); so P_friction = sum F_x,w (v_x,w - R omega) + F_y,w v_y,w, whose
 slip-dependent part (the forces less the Magic Formula's at zero slip) is <= 0, P_drive and
-P_brake = sum omega_i T_i of each part of the split (paper eq. 18), P_drag = -D v_x, P_gravity = m (g_x^C v_x + g_y^C v_y). The model's gravity acts
-in the road plane of the frame it is given; the potential m g z of the road point under the CoM
-changes by what the car climbs, including what the ribbon's banking lifts it by, n omega_x s_dot,
-which the planar model does not see: their difference is what the double-track's kinematics miss.
+P_brake = sum omega_i T_i of each part of the split (paper eq. 18), P_drag = -D v_x,
+P_gravity = m (g_x^C v_x + g_y^C v_y). The model's gravity acts in the road plane of the frame it
+is given; the potential m g z of the road point under the CoM changes by what the car climbs,
+including what the ribbon's banking lifts it by, n omega_x s_dot, which the planar model does not
+see: their difference is what the double-track's kinematics miss.
 """
 from __future__ import annotations
 

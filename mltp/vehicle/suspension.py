@@ -286,7 +286,8 @@ def without_travel_rotation(joint: PolynomialSuspension) -> PolynomialSuspension
     with the steering; the wheel centre's path and the spring length are the fitted ones. A
     decomposition variant: the multibody without the kinematic camber and toe change."""
     def steering_only(p: CubicPolynomial2D) -> CubicPolynomial2D:
-        return CubicPolynomial2D(tuple(a if r == 0 else 0.0 for a, (r, _) in zip(p.coeffs, CUBIC_MONOMIALS, strict=True)))
+        pairs = zip(p.coeffs, CUBIC_MONOMIALS, strict=True)
+        return CubicPolynomial2D(tuple(a if r == 0 else 0.0 for a, (r, _) in pairs))
 
     return PolynomialSuspension(joint.q_bh[:3] + tuple(steering_only(p) for p in joint.q_bh[3:]),
                                 joint.spring_length)
