@@ -89,8 +89,6 @@ def main() -> int:
             if unknown:
                 ap.error(f"--variants: unknown {unknown}; expected some of {[k.replace(' ', '_') for k in chosen]}")
             chosen = {k: chosen[k] for k in keys}
-        if args.results is not None:
-            args.results.mkdir(parents=True, exist_ok=True)
         rows, dt_lap, failed = [], None, False
         for name, overrides in chosen.items():
             case = load_run(config, base + overrides)

@@ -143,9 +143,8 @@ def test_the_hill_climb_maps_onto_a_car_on_its_wheels():
     """The double-track's solution on the shipped hill-climb (its 1.5 m mesh) mapped onto the
     multibody: at 42 m/s on the descent after s = 1,600 m and in the banked hairpin the Newton solve
     from the static start also finds roots with the chassis on its nose (pitch -84 deg) or rolled
-    far over, whose accelerations vanish too; every mapped point is a car on its wheels (travels
-    within their bounds, pitch and roll within twice what the wheel travel allows, `_plausible`)
-    and within the NLP's bounds on the chassis attitude."""
+    far over, whose accelerations vanish too (`_plausible` rejects them); every mapped point is
+    within the NLP's bounds on the chassis attitude and the travels."""
     from mltp.config import load_run
     from mltp.pipeline import build_multibody, setup_vector
     from mltp.strategy.continuation import mapped_start, mesh_frames, solve_model

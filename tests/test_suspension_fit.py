@@ -128,3 +128,23 @@ def test_without_travel_rotation_keeps_the_upright_angles_of_the_design_position
                 float(ca.DM(fitted.spring_length.derivative(0, 0, z, d))), abs=1e-12)
             turned = max(turned, np.linalg.norm(g_fit[:3, :3] - g_design[:3, :3]))
     assert turned > 1e-3
+
+
+def test_the_car_option_removes_the_travel_terms_of_the_multibody_joints():
+    """`suspension.camber_toe_from_travel: false` in a car file: the multibody's joints
+    (`SuspensionSetup.joints`) have no z terms in their three angles, the wheel centre's fitted
+    path kept; with the default the angles do depend on z."""
+    from pathlib import Path
+
+    from mltp.config import load_run
+    from mltp.config.build import build_suspension
+    from mltp.vehicle.joints import CUBIC_MONOMIALS
+
+    config = Path(__file__).resolve().parents[1] / "configs" / "demo.yaml"
+    runs = [load_run(config, overrides) for overrides in ([], ["car.suspension.camber_toe_from_travel=false"])]
+    fitted, fixed = (build_suspension(run.car_file).joints(run.car.max_steer) for run in runs)
+    in_z = [k for k, (r, _) in enumerate(CUBIC_MONOMIALS) if r > 0]
+    for a, b in zip(fitted, fixed, strict=True):
+        assert any(abs(a.q_bh[i].coeffs[k]) > 1e-6 for i in (3, 4, 5) for k in in_z)
+        assert all(b.q_bh[i].coeffs[k] == 0.0 for i in (3, 4, 5) for k in in_z)
+        assert all(a.q_bh[i].coeffs == b.q_bh[i].coeffs for i in (0, 1, 2))

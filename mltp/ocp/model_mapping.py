@@ -19,9 +19,8 @@ rates, by finite differences in time over the points) to the twist and repeats t
 dampers loaded. All points are solved at once (casadi's map on two threads), the first pass from the
 static equilibrium of the start, the second from the first pass's solution; a point whose Newton
 solve fails, or ends at a root that is not a car on its wheels (`_plausible`), is solved again from
-the point before it, and keeps that point's equilibrium when it fails again (all points at once,
-because that is about twice as fast as point after point for the same trajectory:
-docs/performance.md). Radau only (its last collocation point is the next node); other schemes get
+the point before it, and keeps that point's equilibrium when it fails again (all points at once:
+docs/performance.md compares it with point after point). Radau only (its last collocation point is the next node); other schemes get
 the static mapping.
 
 `balance=False` is the former static mapping: the ABA's own centre-line guess at the double-track's
@@ -223,7 +222,7 @@ def _plausible(aba_model: VehicleModel, car: CarParams):
     travels within the NLP's bounds, and pitch and roll within ATTITUDE_MARGIN times the attitude
     at which one wheel pair is at full bump and the other at full droop (the travel range over the
     wheelbase, over the narrower track). The smoothed contact admits other roots with the same
-    vanishing accelerations (on the shipped hill-climb at 42 m/s: the chassis pitched 84 degrees)."""
+    vanishing accelerations, the chassis far over on its nose or side (docs/performance.md)."""
     lo, hi = aba_model.state_lb[I_Z:I_Z + 4], aba_model.state_ub[I_Z:I_Z + 4]
     travel = float(np.min(hi - lo))
     pitch_max = ATTITUDE_MARGIN * np.arctan(travel / car.wheelbase)

@@ -108,6 +108,11 @@ def wheel_positions(car: CarParams) -> np.ndarray:
     return np.array([[car.a, tf], [car.a, -tf], [-car.b, tr], [-car.b, -tr]])
 
 
+def wheel_cambers(car: CarParams) -> tuple:
+    """The static camber of each wheel, FL, FR, RL, RR [rad]: the axle's, mirrored on the right."""
+    return (car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear)
+
+
 def build(car: CarParams) -> VehicleModel:
     x = ca.SX.sym("x", len(STATES))
     z = ca.SX.sym("z", len(ALGEBRAIC))
@@ -139,7 +144,7 @@ def build(car: CarParams) -> VehicleModel:
     fz_tyre = tyre.smooth_positive(fz, scales.load_eps)
     torques, t_drive = wheel_torques(T, sp["brake_balance"], scales.torque_split_eps)
     steer = wheel_steer(car, delta)
-    camber = [car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear]
+    camber = wheel_cambers(car)
     pos = wheel_positions(car)
 
     fx_c, fy_c, fx_w, fy_w, kap, alp = [], [], [], [], [], []

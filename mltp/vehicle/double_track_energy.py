@@ -20,7 +20,7 @@ from __future__ import annotations
 import casadi as ca
 
 from mltp.vehicle import tyre
-from mltp.vehicle.double_track import EXTRA, wheel_torques, wheel_velocities
+from mltp.vehicle.double_track import EXTRA, wheel_cambers, wheel_torques, wheel_velocities
 from mltp.vehicle.model import ROAD_SIZE, VehicleModel
 from mltp.vehicle.params import PARAMETER_FIELDS, CarParams, setup_parameters
 from mltp.vehicle.scales import car_scales
@@ -37,7 +37,8 @@ def energy_function(car: CarParams, model: VehicleModel) -> ca.Function:
     sp = setup_parameters(p)
     xi, vx, vy, r = x[2], x[3], x[4], x[5]
     omega = x[6:10]
-    extra = model.outputs(x, z, u, road, p)[5]
+    outputs = model.outputs(x, z, u, road, p)
+    extra = outputs[5]
     fx_w = [extra[EXTRA.index(f"Fx_{w}")] for w in ("fl", "fr", "rl", "rr")]
     fy_w = [extra[EXTRA.index(f"Fy_{w}")] for w in ("fl", "fr", "rl", "rr")]
     torques, t_drive = wheel_torques(u[0], sp["brake_balance"], car_scales(car).torque_split_eps)
@@ -46,8 +47,8 @@ def energy_function(car: CarParams, model: VehicleModel) -> ca.Function:
     slip = [(vxw - car.wheel_radius * omega[i], vyw)
             for i, (vxw, vyw) in enumerate(wheel_velocities(car, vx, vy, r, u[1]))]
     friction = ca.vertcat(*[fx_w[i] * sx + fy_w[i] * sy for i, (sx, sy) in enumerate(slip)])
-    fz = tyre.smooth_positive(model.outputs(x, z, u, road, p)[4], car_scales(car).load_eps)  # the tyres' load
-    camber = (car.camber_front, -car.camber_front, car.camber_rear, -car.camber_rear)
+    fz = tyre.smooth_positive(outputs[4], car_scales(car).load_eps)  # the load the tyre forces take
+    camber = wheel_cambers(car)
     slip_friction = ca.vertcat(*[tyre.slip_power(car.tyre, fz[i], camber[i], i % 2 == 0, fx_w[i], fy_w[i], sx, sy)
                                  for i, (sx, sy) in enumerate(slip)])
     g_s = road[3:6]

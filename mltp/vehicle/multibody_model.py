@@ -88,7 +88,7 @@ class MultibodyVehicle:
 
     @classmethod
     def from_setup(cls, car: CarParams, suspension: SuspensionSetup) -> MultibodyVehicle:
-        joints = tuple(f.joint for f in suspension.fit(car.max_steer))
+        joints = suspension.joints(car.max_steer)
         tree = MultibodyParams.from_car(car, joints=joints, knuckle_mass=suspension.knuckle_mass)
         m_u = car.wheel_mass + suspension.knuckle_mass
         cog = m_u * tree.hub_positions().sum(axis=0) / car.mass

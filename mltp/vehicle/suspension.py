@@ -19,7 +19,6 @@ where delta does not steer the corner). Coordinates are in {B}; hardpoints of th
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -241,7 +240,7 @@ class SuspensionSetup:
     tyre_radial_stiffness: float = 1.0e5  # k_t [N/m]
     tyre_radial_damping: float = 100.0  # c_t [N s/m]
     knuckle_mass: float = 0.0  # [kg], the paper's choice is 0
-    camber_toe_from_travel: bool = True  # False: the upright's angles do not change with z (`fit`)
+    camber_toe_from_travel: bool = True  # False: the upright's angles do not change with z (`joints`)
 
     def __post_init__(self):
         for name in ("hardpoints", "spring_rate", "damping"):
@@ -269,15 +268,16 @@ class SuspensionSetup:
         )
 
     def fit(self, steer_range: float, n_z: int = 13, n_delta: int = 11) -> tuple[SuspensionFit, ...]:
-        """Cubic fits of the four corners on the grid travel x (-steer_range, steer_range) [rad];
-        without `camber_toe_from_travel`, each joint with its angles' travel terms removed
-        (`without_travel_rotation`)."""
+        """Cubic fits of the four corners on the grid travel x (-steer_range, steer_range) [rad]."""
         z = np.linspace(self.travel[0], self.travel[1], n_z)
         delta = np.linspace(-steer_range, steer_range, n_delta)
-        fits = tuple(fit_double_wishbone(hp, z, delta) for hp in self.hardpoints)
-        if self.camber_toe_from_travel:
-            return fits
-        return tuple(dataclasses.replace(f, joint=without_travel_rotation(f.joint)) for f in fits)
+        return tuple(fit_double_wishbone(hp, z, delta) for hp in self.hardpoints)
+
+    def joints(self, steer_range: float) -> tuple[PolynomialSuspension, ...]:
+        """The four corners' joints of the multibody: the fits of `fit`, without
+        `camber_toe_from_travel` with their angles' travel terms removed (`without_travel_rotation`)."""
+        joints = tuple(f.joint for f in self.fit(steer_range))
+        return joints if self.camber_toe_from_travel else tuple(without_travel_rotation(j) for j in joints)
 
 
 def without_travel_rotation(joint: PolynomialSuspension) -> PolynomialSuspension:
