@@ -20,8 +20,8 @@ dampers loaded. All points are solved at once (casadi's map on two threads), the
 static equilibrium of the start, the second from the first pass's solution; a point whose Newton
 solve fails, or ends at a root that is not a car on its wheels (`_plausible`), is solved again from
 the point before it, and keeps that point's equilibrium when it fails again (all points at once:
-docs/performance.md compares it with point after point). Radau only (its last collocation point is the next node); other schemes get
-the static mapping.
+docs/performance.md compares it with point after point). Radau only (its last collocation point
+is the next node); other schemes get the static mapping.
 
 `balance=False` is the former static mapping: the ABA's own centre-line guess at the double-track's
 forward speed supplies the static chassis height, pitch and roll over the road and the static
@@ -200,14 +200,14 @@ def _balance_points(solver: ca.Function, residual: ca.Function, Y0: np.ndarray, 
     whose solve fails, or ends at a root `plausible` (rows of Y -> bool) rejects, is solved again
     from the point before it (in time order, from `y_start` for the first), and keeps that point's
     equilibrium when it fails again."""
-    n = len(Y0)
-    Y = np.asarray(solver.map(n, "thread", 2)(Y0.T, par.T)).T
-    ok = _balanced(residual, Y, par) & plausible(Y)
-    for i in np.flatnonzero(~ok):
+    def accepted(Y, par):
+        return _balanced(residual, Y, par) & plausible(Y)
+
+    Y = np.asarray(solver.map(len(Y0), "thread", 2)(Y0.T, par.T)).T
+    for i in np.flatnonzero(~accepted(Y, par)):
         y_prev = Y[i - 1] if i > 0 else y_start
         y_i = np.asarray(solver(y_prev, par[i])).ravel()
-        good = _balanced(residual, y_i[None, :], par[i:i + 1])[0] and plausible(y_i[None, :])[0]
-        Y[i] = y_i if good else y_prev
+        Y[i] = y_i if accepted(y_i[None, :], par[i:i + 1])[0] else y_prev
     return Y
 
 
